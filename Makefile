@@ -1,0 +1,45 @@
+# semmap: `make demo` and `make test` work on a fresh machine that has only Python.
+# Each target installs what it needs first and is idempotent.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.semmap-installed
+SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: install swipl browser test demo bench clean
+
+install: swipl $(STAMP)
+
+# SWI-Prolog from Debian's packages, when swipl is missing.
+swipl:
+	@command -v swipl >/dev/null 2>&1 || { \
+	  echo "installing SWI-Prolog (swi-prolog-nox) with apt-get"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq swi-prolog-nox >/dev/null; }
+	@swipl --version
+
+# Headless Chromium + ChromeDriver for the web view's browser tests.
+browser:
+	@command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1 || { \
+	  echo "installing chromium and chromium-driver with apt-get"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq chromium chromium-driver >/dev/null; }
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "semmap needs Python >= 3.11"'
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+test: install
+	$(PY) -m pytest
+
+demo: install
+	$(VENV)/bin/semmap demo
+
+bench: install
+	@set -e; for f in bench/*.py; do echo "== $$f"; $(PY) $$f; done
+
+clean:
+	rm -rf $(VENV) demo-out .pytest_cache .hypothesis

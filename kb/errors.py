@@ -1,0 +1,34 @@
+"""The one exception root of semmap, and the KB's own error.
+
+Every part raises a subclass of :class:`SemmapError` for bad input, with a
+message a user can act on; the CLI prints it on one line and exits with
+status 2.  This module is pure Python (no Prolog engine), so every part may
+import it.
+"""
+
+from __future__ import annotations
+
+__all__ = ["SemmapError", "KBError"]
+
+
+class SemmapError(Exception):
+    """Root of every error semmap reports to a user."""
+
+
+class KBError(SemmapError):
+    """A world knowledge base operation failed.
+
+    Attributes:
+        goal: the goal (as Prolog text) that failed, when there is one.
+        prolog_message: Prolog's own message for the error, when there is one.
+    """
+
+    def __init__(self, message: str, goal: str | None = None, prolog_message: str | None = None):
+        self.goal = goal
+        self.prolog_message = prolog_message
+        parts = [message]
+        if goal:
+            parts.append(f"goal: {goal}")
+        if prolog_message:
+            parts.append(f"prolog: {prolog_message}")
+        super().__init__("; ".join(parts))

@@ -1,0 +1,251 @@
+/*  The bridge between kb/store.py and the Prolog engine: creating a world
+    module, applying journaled operations all-or-nothing, loading and writing
+    snapshots, running a user-typed goal, and the text of an error.
+*/
+:- module(kbapi,
+          [ kb_new_world/1,
+            kb_apply/4,
+            kb_undo/2,
+            kb_load_snapshot/2,
+            kb_write_snapshot/2,
+            kb_solve/4,
+            kb_message/2,
+            kb_read_term/2,
+            kb_completions/3
+          ]).
+:- use_module(library(lists), [member/2, reverse/2]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(world, [declare_schema/1]).
+
+%! kb_new_world(+Module) is det.
+%
+%  Make Module a fresh world: no clauses, the schema declared dynamic, the
+%  rules of module world visible.
+kb_new_world(M) :-
+    (   current_module(M)
+    ->  forall(( predicate_property(M:H, dynamic),
+                 \+ predicate_property(M:H, imported_from(_)) ),
+               retractall(M:H))
+    ;   true
+    ),
+    set_module(M:class(user)),
+    add_import_module(M, world, start),
+    declare_schema(M).
+
+%! kb_apply(+Module, +OpsText, -Applied, -Count) is det.
+%
+%  Parse OpsText (a list of a(Fact), r(Fact), ra(Pattern)) and apply every
+%  operation to Module, all or nothing: on any error the operations done so
+%  far are undone and the error is re-thrown.  Applied is the canonical text
+%  of the operations as done (patterns replaced by the clauses retracted),
+%  which is what the journal records; Count is how many were done.
+kb_apply(M, OpsText, Applied, Count) :-
+    term_string(Ops, OpsText),
+    must_be(list, Ops),
+    catch(apply_ops(Ops, M, [], Done),
+          E,
+          true),
+    (   var(E)
+    ->  reverse(Done, DoneInOrder),
+        length(Done, Count),
+        format(string(Applied), '~k', [DoneInOrder])
+    ;   E = undo(Undo, Error),
+        undo_ops(Undo, M),
+        throw(Error)
+    ).
+
+apply_ops([], _, Done, Done).
+apply_ops([Op|Ops], M, Done0, Done) :-
+    catch(apply_op(Op, M, Done1), Error, throw(undo(Done0, Error))),
+    append_done(Done1, Done0, Done2),
+    apply_ops(Ops, M, Done2, Done).
+
+append_done([], Done, Done).
+append_done([D|Ds], Done0, Done) :-
+    append_done(Ds, [D|Done0], Done).
+
+apply_op(a(Fact), M, [a(Fact)]) :- !,
+    check_fact(Fact),
+    assertz(M:Fact).
+apply_op(r(Pattern), M, Done) :- !,
+    check_callable(Pattern),
+    (   retract(M:Pattern)
+    ->  Done = [r(Pattern)]
+    ;   Done = []
+    ).
+apply_op(ra(Pattern), M, Done) :- !,
+    check_callable(Pattern),
+    findall(r(Pattern), retract(M:Pattern), Done).
+apply_op(Op, _, _) :-
+    throw(error(domain_error(kb_operation, Op), _)).
+
+%! kb_undo(+Module, +AppliedText) is det.
+%
+%  Undo operations applied by kb_apply/4 (AppliedText is its Applied), last
+%  first.
+kb_undo(M, AppliedText) :-
+    term_string(Done, AppliedText),
+    reverse(Done, Undo),
+    undo_ops(Undo, M).
+
+undo_ops([], _).
+undo_ops([a(Fact)|Ops], M) :-
+    ignore(retract(M:Fact)),
+    undo_ops(Ops, M).
+undo_ops([r(Fact)|Ops], M) :-
+    assertz(M:Fact),
+    undo_ops(Ops, M).
+
+check_callable(T) :-
+    must_be(callable, T),
+    (   predicate_property(world:T, exported)
+    ->  functor(T, N, A),
+        throw(error(permission_error(modify, derived_predicate, N/A), _))
+    ;   true
+    ).
+
+check_fact(Fact) :-
+    check_callable(Fact),
+    (   ground(Fact) -> true
+    ;   throw(error(instantiation_error, fact(Fact)))
+    ),
+    (   Fact = (_ :- _)
+    ->  throw(error(permission_error(assert, rule, Fact), _))
+    ;   true
+    ),
+    (   predicate_property(system:Fact, defined)
+    ->  functor(Fact, N, A),
+        throw(error(permission_error(modify, static_procedure, N/A), _))
+    ;   true
+    ).
+
+%! kb_load_snapshot(+Module, +File) is det.
+%
+%  Add the clauses of File (a snapshot written by kb_write_snapshot/2, or
+%  any file of facts with dynamic/1 and encoding/1 directives) to Module.
+kb_load_snapshot(M, File) :-
+    setup_call_cleanup(
+        open(File, read, In, [encoding(utf8)]),
+        load_terms(In, M),
+        close(In)).
+
+load_terms(In, M) :-
+    read_term(In, T, [syntax_errors(error)]),
+    (   T == end_of_file
+    ->  true
+    ;   load_term(T, M),
+        load_terms(In, M)
+    ).
+
+load_term((:- Directive), M) :- !,
+    load_directive(Directive, M).
+load_term(Fact, M) :-
+    assertz(M:Fact).
+
+load_directive(encoding(_), _) :- !.
+load_directive(dynamic(Spec), M) :- !,
+    dynamic(M:Spec).
+load_directive(use_module(_), _) :- !.
+load_directive(D, _) :-
+    throw(error(permission_error(execute, directive, D), _)).
+
+%! kb_write_snapshot(+Module, +File) is det.
+%
+%  Write every dynamic clause of Module to File, readable by plain swipl
+%  after kb/world.pl and by kb_load_snapshot/2.
+kb_write_snapshot(M, File) :-
+    setup_call_cleanup(
+        open(File, write, Out, [encoding(utf8)]),
+        write_snapshot(Out, M),
+        close(Out)).
+
+write_snapshot(Out, M) :-
+    format(Out, ':- encoding(utf8).~n', []),
+    format(Out, '%  semmap world snapshot; load with: swipl kb/world.pl world.pl (semmap save first)~n~n', []),
+    findall(N/A, world_predicate(M, N, A), PIs0),
+    sort(PIs0, PIs),
+    forall(member(PI, PIs), format(Out, ':- dynamic ~q.~n', [PI])),
+    nl(Out),
+    forall(member(N/A, PIs),
+           ( functor(H, N, A),
+             forall(clause(M:H, true),
+                    write_term(Out, H, [ quoted(true), ignore_ops(false),
+                                         spacing(next_argument), fullstop(true),
+                                         nl(true), quote_non_ascii(true) ]))
+           )).
+
+world_predicate(_, N, A) :-
+    world:schema_predicate(N, A, _).
+world_predicate(M, N, A) :-
+    predicate_property(M:H, dynamic),
+    \+ predicate_property(M:H, imported_from(_)),
+    functor(H, N, A).
+
+%! kb_solve(+Module, +GoalText, -Bindings, -Texts) is nondet.
+%
+%  Run the goal of GoalText (a user-typed query) in Module.  Bindings is a
+%  list Name=Value of its named variables, Texts the same values written as
+%  the toplevel writes them.
+kb_solve(M, GoalText, Bindings, Texts) :-
+    term_string(Goal, GoalText, [variable_names(Bindings)]),
+    M:Goal,
+    findall(Name=Text,
+            ( member(Name=Value, Bindings),
+              format(string(Text), '~W',
+                     [Value, [quoted(true), portray(true),
+                              spacing(next_argument)]])
+            ),
+            Texts).
+
+%! kb_message(+Error, -Text) is det.
+%
+%  The text Prolog prints for Error, on one line.
+kb_message(E, Text) :-
+    catch(message_to_codes(E, Codes), _, fail), !,
+    atom_codes(A, Codes),
+    split_string(A, "\n", " \t", Parts0),
+    exclude(==(""), Parts0, Parts),
+    atomic_list_concat(Parts, ' ', Text).
+kb_message(E, Text) :-
+    format(string(Text), '~q', [E]).
+
+message_to_codes(E, Codes) :-
+    '$messages':translate_message(E, Lines, []),
+    with_output_to(codes(Codes),
+                   print_message_lines(current_output, '', Lines)).
+
+%! kb_read_term(+Text, -Term) is det.
+%
+%  Parse Text as one term, its variables bound to '$VAR'(Name) so that the
+%  Python side sees their names (anonymous ones as '$VAR'('_')).
+kb_read_term(Text, Term) :-
+    term_string(Term, Text, [variable_names(Names)]),
+    maplist(bind_var_name, Names),
+    term_variables(Term, Rest),
+    maplist(=('$VAR'('_')), Rest).
+
+bind_var_name(Name='$VAR'(Name)).
+
+%! kb_completions(+Module, +Prefix, -Words) is det.
+%
+%  Predicate names and atoms of Module's facts that start with Prefix.
+kb_completions(M, Prefix, Words) :-
+    findall(W,
+            ( (   current_predicate(M:W/_)
+              ;   current_predicate(world:W/_), predicate_property(world:H, exported), functor(H, W, _)
+              ;   world:schema_predicate(W, _, _)
+              ;   world_atom(M, W)
+              ),
+              atom(W),
+              sub_atom(W, 0, _, _, Prefix)
+            ),
+            Ws),
+    sort(Ws, Words).
+
+world_atom(M, A) :-
+    world:schema_predicate(N, Ar, _),
+    Ar > 0,
+    functor(H, N, Ar),
+    M:H,
+    sub_term(A, H),
+    atom(A).

@@ -1,0 +1,183 @@
+"""The interactive session: Prolog goals as at the SWI-Prolog toplevel, and
+plain-language commands for the robot.
+
+- ``?- goal.`` runs a goal; answers come one at a time: type ``;`` (then
+  Enter) for the next, Enter to stop.  A goal may span lines until its ``.``.
+- any other line is plain language, handled by :class:`semmap.dialogue.Dialogue`.
+- Tab completes predicate names and the atoms of the world; the history is
+  kept across sessions (``~/.semmap_history`` unless told otherwise).
+- ``halt.``, ``:quit`` or end of input leaves.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Callable, TextIO
+
+from kb.errors import SemmapError
+from kb.store import WorldKB
+
+__all__ = ["Repl", "run_repl"]
+
+PROMPT, CONTINUE = "?- ", "|    "
+HELP = """\
+?- goal.        run a Prolog goal (';' + Enter for the next answer, Enter to stop)
+plain text      a command for the robot ("go to the phd room", "where is the printer?")
+:help           this text
+:quit, halt.    leave (the world's journal already holds every change)"""
+
+
+def _plain_handler(kb: WorldKB) -> Callable[[str], str]:
+    try:
+        from semmap.dialogue import Dialogue
+    except ImportError:
+        return lambda line: "I don't understand plain language yet."
+    dialogue = Dialogue(kb)
+    return lambda line: dialogue.handle(line).reply
+
+
+class Repl:
+    """A toplevel over one world; ``feed`` lines, read what it prints."""
+
+    def __init__(self, kb: WorldKB, out: TextIO = sys.stdout, ask_more: Callable[[], str] | None = None,
+                 plain: Callable[[str], str] | None = None):
+        self.kb = kb
+        self.out = out
+        self.ask_more = ask_more
+        self.plain = plain or _plain_handler(kb)
+        self.pending = ""
+
+    @property
+    def prompt(self) -> str:
+        return CONTINUE if self.pending else PROMPT
+
+    def feed(self, line: str) -> bool:
+        """Handle one input line; False when the session should end."""
+        text = line.strip()
+        if self.pending:
+            self.pending += " " + text
+            if not text.endswith("."):
+                return True
+            goal, self.pending = self.pending, ""
+            return self._goal(goal)
+        if not text:
+            return True
+        if text in (":quit", ":q", "halt.", "?- halt.", ":exit"):
+            return False
+        if text in (":help", "help.", "?- help."):
+            print(HELP, file=self.out)
+            return True
+        if text.startswith("?-"):
+            goal = text[2:].strip()
+            if not goal.endswith("."):
+                self.pending = goal
+                return True
+            return self._goal(goal)
+        try:
+            print(self.plain(text), file=self.out)
+        except SemmapError as e:
+            print(f"error: {e}", file=self.out)
+        return True
+
+    def _goal(self, goal: str) -> bool:
+        if goal.rstrip(".").strip() == "halt":
+            return False
+        from semmap.cli import format_answer
+        answers = self.kb.iter_text(goal)
+        try:
+            current = next(answers, None)
+            if current is None:
+                print("false.", file=self.out)
+                return True
+            while True:
+                following = next(answers, None)
+                text = format_answer(current[1])
+                if following is None:
+                    print(text + ".", file=self.out)
+                    break
+                if self.ask_more is None:
+                    print(text + " ;", file=self.out)
+                else:
+                    reply = self.ask_more_after(text)
+                    if reply.strip() not in (";", "n", "r", " "):
+                        print(".", file=self.out)
+                        break
+                current = following
+        except SemmapError as e:
+            print(f"error: {e}", file=self.out)
+        finally:
+            answers.close()
+        return True
+
+    def ask_more_after(self, text: str) -> str:
+        self.out.write(text + " ")
+        self.out.flush()
+        try:
+            return self.ask_more()  # type: ignore[misc]
+        except EOFError:
+            return ""
+
+
+def _setup_readline(kb: WorldKB, history: Path) -> None:
+    try:
+        import readline
+    except ImportError:  # not on every platform
+        return
+    history.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        readline.read_history_file(history)
+    except (FileNotFoundError, OSError):
+        pass
+    readline.set_history_length(2000)
+    import atexit
+
+    atexit.register(lambda: _save_history(readline, history))
+    matches: list[str] = []
+
+    def complete(text: str, state: int) -> str | None:
+        nonlocal matches
+        if state == 0:
+            try:
+                matches = kb.completions(text)
+            except SemmapError:
+                matches = []
+        return matches[state] if state < len(matches) else None
+
+    readline.set_completer_delims(" \t\n()[],;'\"=+-*/\\<>.?|")
+    readline.set_completer(complete)
+    readline.parse_and_bind("tab: complete")
+
+
+def _save_history(readline: object, history: Path) -> None:
+    try:
+        readline.write_history_file(history)  # type: ignore[attr-defined]
+    except OSError:
+        pass
+
+
+def run_repl(kb: WorldKB, history: str | None = None, stdin: TextIO = sys.stdin) -> int:
+    """Run the session until ``halt.`` or end of input; exit status 0."""
+    interactive = stdin.isatty()
+    if interactive:
+        path = Path(history or os.environ.get("SEMMAP_HISTORY") or Path.home() / ".semmap_history")
+        _setup_readline(kb, path)
+        print(f"semmap world {kb.path} -- ':help' for help, 'halt.' to leave")
+    repl = Repl(kb, ask_more=(lambda: input()) if interactive else None)
+    while True:
+        try:
+            line = input(repl.prompt) if interactive else stdin.readline()
+        except EOFError:
+            break
+        except KeyboardInterrupt:
+            print()
+            repl.pending = ""
+            continue
+        if not interactive and line == "":
+            break
+        if not repl.feed(line):
+            break
+    if interactive:
+        print()
+    return 0
