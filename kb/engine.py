@@ -20,12 +20,14 @@ from typing import Any, Iterator
 from kb.errors import KBError
 from kb.terms import Compound, String, Var, to_text
 
-__all__ = ["Engine", "ENGINE", "PrologException"]
+__all__ = ["Engine", "ENGINE", "PrologException", "get_engine"]
 
 # SWI-Prolog.h constants (version 9)
 _PL_VARIABLE, _PL_ATOM, _PL_INTEGER, _PL_RATIONAL, _PL_FLOAT, _PL_STRING, _PL_TERM = 1, 2, 3, 4, 5, 6, 7
 _PL_NIL, _PL_BLOB, _PL_LIST_PAIR, _PL_DICT = 8, 9, 10, 44
-_PL_Q_NODEBUG, _PL_Q_CATCH_EXCEPTION = 0x04, 0x08
+_PL_Q_NODEBUG, _PL_Q_CATCH_EXCEPTION, _PL_Q_EXT_STATUS = 0x04, 0x08, 0x40
+_PL_S_EXCEPTION, _PL_S_FALSE, _PL_S_TRUE, _PL_S_LAST = -1, 0, 1, 2
+_FLAGS = _PL_Q_NODEBUG | _PL_Q_CATCH_EXCEPTION | _PL_Q_EXT_STATUS
 _CVT_ATOM, _CVT_STRING, _CVT_WRITEQ = 0x1, 0x2, 0x200
 _BUF_STACK, _REP_UTF8 = 0x10000, 0x100000
 _PL_ATOM_FLAG, _PL_STRING_FLAG = 2, 6  # PL_put_chars types
@@ -59,7 +61,9 @@ class Engine:
         import pyswip  # noqa: F401  (starts the engine)
         from pyswip import core
 
-        lib = core._lib
+        # A CDLL of our own over the same library: setting argtypes on
+        # pyswip's function objects would change them for pyswip too.
+        lib = ctypes.CDLL(core._lib._name, handle=core._lib._handle)
         u = c_size_t  # term_t, atom_t, functor_t, module_t, predicate_t, qid_t, fid_t
         self.lock = threading.RLock()
         self._local = threading.local()
@@ -109,6 +113,7 @@ class Engine:
         self._float = c_double()
         self._int = c_int64()
         self._arity = c_size_t()
+        self._atom_ptr, self._arity_ptr, self._float_ptr = byref(self._atom_ref), byref(self._arity), byref(self._float)
         with self.lock:
             self.run("consult", str(_KB_DIR / "world.pl"), module="user")
             self.run("consult", str(_KB_DIR / "kbapi.pl"), module="user")
@@ -150,10 +155,12 @@ class Engine:
 
     def attach(self) -> None:
         """Give the calling Python thread a Prolog engine (once)."""
-        # Asked every time: Python reuses thread idents, Prolog engines die
-        # with their thread, so a cached answer could point at a dead engine.
+        # Remembered in a thread-local (which dies with its thread), never by
+        # thread ident: Python reuses idents, and a Prolog engine dies with
+        # its thread.
         if self._thread_self() == -1 and self._thread_attach(None) < 0:
             raise KBError("could not attach a Prolog engine to this thread")
+        self._local.attached = True
 
     # -- Python -> Prolog ---------------------------------------------------
     def put(self, t: int, value: Any, variables: dict[str, int]) -> None:
@@ -217,7 +224,7 @@ class Engine:
         """The Python value of the Prolog term in ``t``."""
         kind = self._term_type(t)
         if kind == _PL_ATOM:
-            self._get_atom(t, byref(self._atom_ref))
+            self._get_atom(t, self._atom_ptr)
             a = self._atom_ref.value
             text = self._atom_text.get(a)
             if text is None:
@@ -234,16 +241,22 @@ class Engine:
                 return self._int.value
             return int(self.write(t))
         if kind == _PL_TERM:
-            self._get_name_arity(t, byref(self._atom_ref), byref(self._arity))
+            self._get_name_arity(t, self._atom_ptr, self._arity_ptr)
             name_atom, arity = self._atom_ref.value, self._arity.value
             name = self._atom_text.get(name_atom)
             if name is None:
                 name = self._atom_name(name_atom)
             arg = self._new_term_ref()
             args = []
+            get_arg, term_type, get_float, fptr, fval = (
+                self._get_arg, self._term_type, self._get_float, self._float_ptr, self._float)
             for i in range(1, arity + 1):
-                self._get_arg(i, t, arg)
-                args.append(self.get(arg))
+                get_arg(i, t, arg)
+                if term_type(arg) == _PL_FLOAT:  # the common case (poses, sizes), inlined
+                    get_float(arg, fptr)
+                    args.append(fval.value)
+                else:
+                    args.append(self.get(arg))
             return Compound(name, tuple(args))
         if kind == _PL_LIST_PAIR:
             out = []
@@ -282,12 +295,15 @@ class Engine:
     # -- running goals ----------------------------------------------------
     def _prepare(self, module: str, goal: Any, variables: dict[str, int]) -> tuple[int, int, int]:
         """Build ``goal``'s arguments; (module handle, predicate, first argument)."""
-        mod = self.module(module)
-        if isinstance(goal, Compound) and (goal.functor, len(goal.args)) not in _CONTROL:
+        mod = self._modules.get(module) or self.module(module)
+        if type(goal) is Compound and (goal.functor, len(goal.args)) not in _CONTROL:
             n = len(goal.args)
             a0 = self._new_term_refs(n)
             for i, arg in enumerate(goal.args):
-                self.put(a0 + i, arg, variables)
+                if type(arg) is Var and arg.name not in variables and arg.name != "_":
+                    variables[arg.name] = a0 + i  # a fresh term ref is a fresh variable
+                else:
+                    self.put(a0 + i, arg, variables)
             return mod, self.predicate(mod, goal.functor, n), a0
         if isinstance(goal, (Compound, str)):
             a0 = self._new_term_refs(1)
@@ -309,19 +325,25 @@ class Engine:
         name -> Python value.  Raises :class:`PrologException`.
         """
         with self.lock:
-            self.attach()
+            if not getattr(self._local, "attached", False):
+                self.attach()
             fid = self._open_frame()
             try:
                 variables: dict[str, int] = {}
                 mod, pred, a0 = self._prepare(module, goal, variables)
-                qid = self._open_query(mod, _PL_Q_NODEBUG | _PL_Q_CATCH_EXCEPTION, pred, a0)
+                qid = self._open_query(mod, _FLAGS, pred, a0)
                 answers = []
                 try:
-                    while (limit is None or len(answers) < limit) and self._next_solution(qid):
-                        answers.append(self._read(variables, reader))
-                    exc = self._exception(qid)
-                    if exc:
-                        raise self._prolog_exception(exc)
+                    while limit is None or len(answers) < limit:
+                        status = self._next_solution(qid)
+                        if status == _PL_S_TRUE or status == _PL_S_LAST:
+                            answers.append(self._read(variables, reader))
+                            if status == _PL_S_LAST:
+                                break
+                        elif status == _PL_S_EXCEPTION:
+                            raise self._prolog_exception(self._exception(qid))
+                        else:
+                            break
                 finally:
                     self._cut_query(qid)
                 return answers
@@ -340,13 +362,18 @@ class Engine:
             try:
                 variables: dict[str, int] = {}
                 mod, pred, a0 = self._prepare(module, goal, variables)
-                qid = self._open_query(mod, _PL_Q_NODEBUG | _PL_Q_CATCH_EXCEPTION, pred, a0)
+                qid = self._open_query(mod, _FLAGS, pred, a0)
                 try:
-                    while self._next_solution(qid):
-                        yield self._read(variables, reader)
-                    exc = self._exception(qid)
-                    if exc:
-                        raise self._prolog_exception(exc)
+                    while True:
+                        status = self._next_solution(qid)
+                        if status == _PL_S_TRUE or status == _PL_S_LAST:
+                            yield self._read(variables, reader)
+                            if status == _PL_S_LAST:
+                                break
+                        elif status == _PL_S_EXCEPTION:
+                            raise self._prolog_exception(self._exception(qid))
+                        else:
+                            break
                 finally:
                     self._cut_query(qid)
             finally:
@@ -373,10 +400,19 @@ class Engine:
         pred = self.predicate(self.module("kbapi"), "kb_message", 2)
         qid = self._open_query(self.module("kbapi"), _PL_Q_NODEBUG | _PL_Q_CATCH_EXCEPTION, pred, var)
         try:
-            message = self._text(var + 1) if self._next_solution(qid) else term_text
+            message = self._text(var + 1) if self._next_solution(qid) > 0 else term_text
         finally:
             self._cut_query(qid)
         return PrologException(message.replace("'$c_call_prolog'/0: ", ""), term_text)
+
+
+def get_engine() -> Engine:
+    """The process's engine, started on first use."""
+    if _LazyEngine._engine is None:
+        with _LazyEngine._lock:
+            if _LazyEngine._engine is None:
+                _LazyEngine._engine = Engine()
+    return _LazyEngine._engine
 
 
 class _LazyEngine:
@@ -386,11 +422,7 @@ class _LazyEngine:
     _lock = threading.Lock()
 
     def __getattr__(self, name: str) -> Any:
-        if _LazyEngine._engine is None:
-            with _LazyEngine._lock:
-                if _LazyEngine._engine is None:
-                    _LazyEngine._engine = Engine()
-        return getattr(_LazyEngine._engine, name)
+        return getattr(get_engine(), name)
 
 
 ENGINE: Engine = _LazyEngine()  # type: ignore[assignment]

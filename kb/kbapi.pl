@@ -11,6 +11,7 @@
             kb_solve/4,
             kb_message/2,
             kb_read_term/2,
+            kb_assertable/2,
             kb_completions/3
           ]).
 :- use_module(library(lists), [member/2, reverse/2]).
@@ -46,9 +47,15 @@ kb_apply(M, OpsText, Applied, Count) :-
           E,
           true),
     (   var(E)
-    ->  reverse(Done, DoneInOrder),
-        length(Done, Count),
-        format(string(Applied), '~k', [DoneInOrder])
+    ->  length(Done, Count),
+        (   memberchk(r(_), Ops)
+        ->  reverse(Done, DoneInOrder),
+            format(string(Applied), '~k', [DoneInOrder])
+        ;   memberchk(ra(_), Ops)
+        ->  reverse(Done, DoneInOrder),
+            format(string(Applied), '~k', [DoneInOrder])
+        ;   Applied = OpsText   % asserts only: the text is already canonical
+        )
     ;   E = undo(Undo, Error),
         undo_ops(Undo, M),
         throw(Error)
@@ -66,7 +73,7 @@ append_done([D|Ds], Done0, Done) :-
 
 apply_op(a(Fact), M, [a(Fact)]) :- !,
     check_fact(Fact),
-    assertz(M:Fact).
+    assertz(M:Fact).      % which predicates may be asserted is checked (and cached) by store.py
 apply_op(r(Pattern), M, Done) :- !,
     check_callable(Pattern),
     (   retract(M:Pattern)
@@ -105,17 +112,12 @@ check_callable(T) :-
     ).
 
 check_fact(Fact) :-
-    check_callable(Fact),
+    must_be(callable, Fact),
     (   ground(Fact) -> true
     ;   throw(error(instantiation_error, fact(Fact)))
     ),
     (   Fact = (_ :- _)
     ->  throw(error(permission_error(assert, rule, Fact), _))
-    ;   true
-    ),
-    (   predicate_property(system:Fact, defined)
-    ->  functor(Fact, N, A),
-        throw(error(permission_error(modify, static_procedure, N/A), _))
     ;   true
     ).
 
@@ -249,3 +251,23 @@ world_atom(M, A) :-
     M:H,
     sub_term(A, H),
     atom(A).
+
+%! kb_assertable(+Head, -Why) is semidet.
+%
+%  Facts with Head's name and arity may NOT be asserted, for reason Why.
+kb_assertable(Head, Why) :-
+    catch(check_fact_kind(Head), error(E, _), (message_text(E, Why))).
+
+check_fact_kind(Head) :-
+    (   predicate_property(world:Head, exported)
+    ->  throw(error(derived, _))
+    ;   predicate_property(system:Head, defined)
+    ->  throw(error(builtin, _))
+    ;   Head = (_ :- _)
+    ->  throw(error(rule, _))
+    ;   fail
+    ).
+
+message_text(derived, 'it is a rule of the schema (kb/world.pl), derived from the facts').
+message_text(builtin, 'it is a Prolog built-in').
+message_text(rule, 'only facts may be asserted, not rules').

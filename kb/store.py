@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
-from kb.engine import ENGINE, PrologException
+from kb.engine import ENGINE, PrologException, get_engine
 from kb.errors import KBError
 from kb.terms import Compound, String, Var, is_ground, to_text
 
@@ -45,6 +45,8 @@ SNAPSHOT = "world.pl"
 JOURNAL = "journal.pl"
 _LOCK = ".lock"
 _module_ids = itertools.count(1)
+# functor/arity -> "" when facts of it may be asserted, else the reason why not
+_ASSERTABLE: dict[tuple[str, int], str] = {}
 
 
 @dataclass(frozen=True)
@@ -90,8 +92,10 @@ class WorldKB:
         self._lockfile: Any = None
         self._seq = 0
         self._tx: list[str] | None = None
+        self._pending: list[str] = []
         self._tx_owner: int | None = None
         self._closed = False
+        self._engine = get_engine()
 
     # -- opening -----------------------------------------------------------
     @classmethod
@@ -205,15 +209,23 @@ class WorldKB:
     def assert_(self, fact: Any) -> None:
         """Add a ground fact; acknowledged (on disk) when the call returns.
 
+        Inside :meth:`transaction` the fact is acknowledged with the whole
+        transaction, and is visible to queries at once.
+
         Raises:
             KBError: the fact is not ground, is a rule, or names a derived
                 predicate (position/2, property/3, ...) or a built-in.
         """
-        if not isinstance(fact, (Compound, str)):
+        if type(fact) is not Compound and not isinstance(fact, (Compound, str)):
             raise KBError(f"a fact must be an atom or a compound term, got {fact!r}")
         if not is_ground(fact):
             raise KBError("a fact must be ground (no variables)", goal=to_text(fact))
-        self._change("a(" + to_text(fact) + ")", fact)
+        self._check_assertable(fact)
+        op = "a(" + to_text(fact) + ")"
+        if self._tx is not None and self._tx_owner == threading.get_ident():
+            self._pending.append(op)  # applied in bulk before the next query or at commit
+            return
+        self._change(op, fact)
 
     def retract(self, pattern: Any) -> bool:
         """Remove the first clause matching ``pattern``; True if one was removed."""
@@ -223,29 +235,55 @@ class WorldKB:
         """Remove every clause matching ``pattern``; how many were removed."""
         return self._change("ra(" + to_text(pattern) + ")", pattern)
 
+    def _check_assertable(self, fact: Any) -> None:
+        key = (fact.functor, len(fact.args)) if isinstance(fact, Compound) else (fact, 0)
+        verdict = _ASSERTABLE.get(key)
+        if verdict is None:
+            probe = Compound(key[0], tuple(Var("_") for _ in range(key[1]))) if key[1] else key[0]
+            answer = self._engine.first("kbapi", "kb_assertable", probe, Var("Why"))
+            verdict = "" if answer is None else answer["Why"]
+            _ASSERTABLE[key] = verdict
+        if verdict:
+            raise KBError(f"cannot assert {key[0]}/{key[1]}: {verdict}", goal=to_text(fact))
+
     def _change(self, op: str, subject: Any) -> int:
         if self.readonly:
             raise KBError(f"world {self.path} is open read-only", goal=to_text(subject))
         self._check_open()
         with ENGINE.lock:
-            try:
-                result = ENGINE.run("kb_apply", self.module, String("[" + op + "]"), Var("A"), Var("N"),
-                                    module="kbapi")
-            except PrologException as e:
-                raise KBError("the change was refused", goal=to_text(subject),
-                              prolog_message=e.message) from None
-            applied, count = result["A"].value, result["N"]
-            if count == 0:
-                return 0
-            if self._tx is not None and self._tx_owner == threading.get_ident():
-                self._tx.append(applied[1:-1])
-            else:
+            in_tx = self._tx is not None and self._tx_owner == threading.get_ident()
+            ops = (self._pending + [op]) if in_tx else [op]
+            if in_tx:
+                self._pending = []
+            applied, count = self._apply(ops, subject)
+            if in_tx:
+                if applied != "[]":
+                    self._tx.append(applied[1:-1])
+                return count - (len(ops) - 1)  # pending asserts each did one change
+            if count:
                 try:
                     self._write_record(applied)
                 except BaseException:
-                    ENGINE.run("kb_undo", self.module, String(applied), module="kbapi")
+                    self._engine.run("kb_undo", self.module, String(applied), module="kbapi")
                     raise
             return count
+
+    def _apply(self, ops: list[str], subject: Any) -> tuple[str, int]:
+        try:
+            result = self._engine.run("kb_apply", self.module, String("[" + ",".join(ops) + "]"),
+                                      Var("A"), Var("N"), module="kbapi")
+        except PrologException as e:
+            raise KBError("the change was refused", goal=to_text(subject) if subject is not None else None,
+                          prolog_message=e.message) from None
+        return result["A"].value, result["N"]
+
+    def _flush(self) -> None:
+        """Apply the transaction's pending asserts (before a query sees the world)."""
+        if self._pending and self._tx_owner == threading.get_ident():
+            ops, self._pending = self._pending, []
+            applied, _ = self._apply(ops, None)
+            if applied != "[]":
+                self._tx.append(applied[1:-1])
 
     def _write_record(self, applied: str) -> None:
         self._seq += 1
@@ -285,11 +323,12 @@ class WorldKB:
             if self._tx is not None and self._tx_owner == threading.get_ident():
                 yield self
                 return
-            self._tx, self._tx_owner = [], threading.get_ident()
+            self._tx, self._tx_owner, self._pending = [], threading.get_ident(), []
             try:
                 yield self
+                self._flush()
             except BaseException:
-                done, self._tx, self._tx_owner = self._tx, None, None
+                done, self._tx, self._tx_owner, self._pending = self._tx, None, None, []
                 self._undo(done)
                 raise
             done, self._tx, self._tx_owner = self._tx, None, None
@@ -312,9 +351,12 @@ class WorldKB:
         Raises:
             KBError: Prolog raised an error (unknown predicate, type error...).
         """
-        self._check_open()
+        if self._closed:
+            raise KBError(f"world {self.path} is closed")
+        if self._pending:
+            self._flush()
         try:
-            return ENGINE.solutions(self.module, goal, limit)
+            return self._engine.solutions(self.module, goal, limit)
         except PrologException as e:
             raise KBError("the query raised an error", goal=to_text(goal), prolog_message=e.message) from None
 
@@ -339,6 +381,7 @@ class WorldKB:
     def solve_text(self, text: str, limit: int | None = None) -> list[tuple[dict, dict]]:
         """As :meth:`query_text`, with each answer's values also as toplevel text."""
         self._check_open()
+        self._flush()
         goal_text = _strip_query(text)
         goal = Compound("kb_solve", (self.module, String(goal_text), Var("B"), Var("T")))
         try:
@@ -352,6 +395,7 @@ class WorldKB:
         The engine stays locked until the generator is exhausted or closed.
         """
         self._check_open()
+        self._flush()
         goal_text = _strip_query(text)
         goal = Compound("kb_solve", (self.module, String(goal_text), Var("B"), Var("T")))
         gen = ENGINE.iterate("kbapi", goal, reader=_read_bindings)

@@ -28,6 +28,7 @@ list, a compound ``f(a, b)`` is ``{"f": [a, b]}``.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -80,15 +81,7 @@ class Compound:
     """
 
     functor: str
-    args: tuple
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.functor, str):
-            raise KBError(f"functor must be text, got {self.functor!r}")
-        if not isinstance(self.args, tuple):
-            object.__setattr__(self, "args", tuple(self.args))
-        if not self.args:
-            raise KBError(f"a compound needs at least one argument: {self.functor!r}")
+    args: tuple  # at least one argument; use term() to build one with checks
 
     @property
     def arity(self) -> int:
@@ -112,9 +105,11 @@ def term(functor: str, *args: Any) -> Compound | str:
         >>> term("position", "phdRoom", Var("P"))
         Compound(functor='position', args=('phdRoom', Var(name='P')))
     """
+    if not isinstance(functor, str):
+        raise KBError(f"a functor must be text, got {functor!r}")
     if not args:
         return functor
-    return Compound(functor, tuple(args))
+    return Compound(functor, args)
 
 
 def pair(key: Any, value: Any) -> Compound:
@@ -188,10 +183,13 @@ def _quote_string(text: str) -> str:
 
 
 def _float_text(x: float) -> str:
+    text = repr(x)
+    if "e" not in text and "n" not in text:  # the common case: 1.5, -0.25
+        return text
     if math.isnan(x):
-        return "nan"
+        return "1.5NaN"
     if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
+        return "1.0Inf" if x > 0 else "-1.0Inf"
     text = repr(float(x))
     if "e" in text and "." not in text.split("e")[0]:
         mantissa, exp = text.split("e")
@@ -202,37 +200,71 @@ def _float_text(x: float) -> str:
 def to_text(value: Any) -> str:
     """Render a Python value as Prolog source text (canonical, fully quoted).
 
-    Operators are written in canonical form (``-(a,b)``), so the text reads
+    Operators are written in canonical form (``'-'(a,b)``), so the text reads
     back the same whatever operators are defined.
 
     Examples:
         >>> to_text(["a", 1, 2.5, String("hi")])
         '[a,1,2.5,"hi"]'
         >>> to_text(pair("color", "red"))
-        '-(color,red)'
+        "'-'(color,red)"
     """
+    render = _RENDER.get(type(value))
+    if render is not None:
+        return render(value)
+    return _to_text_slow(value)
+
+
+@functools.lru_cache(maxsize=65536)
+def _atom_text(text: str) -> str:
+    return quote_atom(text)
+
+
+def _compound_text(value: Compound) -> str:
+    if not isinstance(value.functor, str):
+        raise KBError(f"a functor must be text, got {value.functor!r}")
+    if not value.args:
+        raise KBError(f"a compound needs at least one argument: {value.functor!r}")
+    return _atom_text(value.functor) + "(" + ",".join([to_text(a) for a in value.args]) + ")"
+
+
+def _list_text(value: Any) -> str:
+    return "[" + ",".join([to_text(v) for v in value]) + "]"
+
+
+def _to_text_slow(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return quote_atom(value)
+        return _atom_text(str(value))
     if isinstance(value, int):
-        return str(value)
+        return str(int(value))
     if isinstance(value, float):
-        return _float_text(value)
-    if isinstance(value, Var):
-        return value.name
-    if isinstance(value, String):
-        return _quote_string(value.value)
+        return _float_text(float(value))
     if isinstance(value, Compound):
-        return quote_atom(value.functor) + "(" + ",".join(to_text(a) for a in value.args) + ")"
+        return _compound_text(value)
     if isinstance(value, (list, tuple)):
-        return "[" + ",".join(to_text(v) for v in value) + "]"
+        return _list_text(value)
     if isinstance(value, dict):
-        return to_text([pair(k, v) for k, v in value.items()])
+        return _list_text([pair(k, v) for k, v in value.items()])
     # numpy scalars and the like
     if hasattr(value, "item") and callable(value.item):
         return to_text(value.item())
     raise KBError(f"cannot turn {type(value).__name__} into a Prolog term: {value!r}")
+
+
+_RENDER: dict[type, Any] = {
+    str: _atom_text,
+    int: str,
+    bool: lambda v: "true" if v else "false",
+    float: lambda v: _float_text(v),
+    Compound: _compound_text,
+    list: _list_text,
+    tuple: _list_text,
+    Var: lambda v: v.name,
+    String: lambda v: _quote_string(v.value),
+    dict: lambda v: _list_text([pair(k, x) for k, x in v.items()]),
+}
 
 
 def to_json(value: Any) -> Any:
@@ -292,4 +324,21 @@ def variables(value: Any) -> list[Var]:
 
 def is_ground(value: Any) -> bool:
     """True when the term holds no variable."""
+    t = type(value)
+    if t is str or t is float or t is int or t is String or t is bool:
+        return True
+    if t is Compound:
+        for a in value.args:
+            if not is_ground(a):
+                return False
+        return True
+    if t is Var:
+        return False
+    if t is list or t is tuple:
+        for a in value:
+            if not is_ground(a):
+                return False
+        return True
+    if t is dict:
+        return all(is_ground(k) and is_ground(v) for k, v in value.items())
     return not variables(value)

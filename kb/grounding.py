@@ -1,0 +1,494 @@
+"""Grounding: a frame -> the action, its referents in the KB and the Prolog goal, or a question.
+
+Contract (used by the dialogue and the behaviour part; keep it stable):
+``ground(kb, frame) -> Grounding``.  The action follows the frame
+(:class:`Action`); each element the action needs becomes a :class:`Referent`
+through the KB's ``label/2`` facts:
+
+1. exact label ("phd room");
+2. normalised: case, plurals, determiners, "PhD room" / "phd room" /
+   ``phdRoom``;
+3. a relative phrase ("the window in the corridor") keeps the referents
+   ``located_in/2`` the area;
+4. an instance of the named class (``instance_of/2`` through ``isa/2``);
+
+two or more referents -> a question naming them by their area; none -> the
+nearest label offered ("Do you mean the phd room?") or a question with the
+domain's hint (``class_property(C, typicalLocation, P)``: "printers are
+usually in an office; which one?"); the taxonomy never stands in for a missing
+world fact.  The CATEGORY of a categorization grounds to a *class* (its
+``label/2`` or its name split into words: EmergencyDoor -> "emergency door").
+
+Labels are read from the KB at each call, so a label asserted at run time
+grounds at once: the grammar has an open lexicon and needs no rebuild.
+"""
+
+from __future__ import annotations
+
+import difflib
+import enum
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from grammars.frames import Frame, FrameName
+from kb.errors import SemmapError
+from kb.terms import Compound, Var, term
+
+__all__ = [
+    "Action",
+    "Referent",
+    "Grounding",
+    "GroundingError",
+    "UnknownReferent",
+    "AmbiguousReferent",
+    "ground",
+    "ground_phrase",
+    "normalise_phrase",
+    "class_phrase",
+    "symbol_phrase",
+]
+
+
+class GroundingError(SemmapError):
+    """A phrase that cannot be tied to the world."""
+
+
+class UnknownReferent(GroundingError):
+    """No symbol of the world answers to the phrase."""
+
+
+class AmbiguousReferent(GroundingError):
+    """More than one symbol answers to the phrase."""
+
+
+class Action(enum.Enum):
+    """What the robot does for a frame."""
+
+    GO_TO = "GO_TO"  #: MOTION / ARRIVING with a GOAL: navigate to a pose
+    MOVE = "MOVE"  #: MOTION with only a DIRECTION ("go forward")
+    FOLLOW = "FOLLOW"  #: COTHEME: follow the person
+    TURN = "TURN"  #: CHANGE_DIRECTION
+    HOME = "HOME"  #: go to the home pose
+    STOP = "STOP"  #: stop what it is doing
+    RESUME = "RESUME"  #: carry on
+    INSPECT = "INSPECT"  #: INSPECTING: go and look at the GROUND
+    LOCATE = "LOCATE"  #: LOCATING: say where the SOUGHT_ENTITY is
+    CATEGORIZE = "CATEGORIZE"  #: CATEGORIZATION: the CATEGORY as a class
+    BEING_LOCATED = "BEING_LOCATED"  #: the user says where something is
+    CONFIRM = "CONFIRM"  #: an answer to the robot's question
+    UNSUPPORTED = "UNSUPPORTED"  #: a manipulation frame a wheeled base cannot carry out
+
+
+_ACTIONS = {
+    FrameName.MOTION: Action.GO_TO, FrameName.ARRIVING: Action.GO_TO,
+    FrameName.COTHEME: Action.FOLLOW, FrameName.CHANGE_DIRECTION: Action.TURN,
+    FrameName.HOME: Action.HOME, FrameName.STOP: Action.STOP, FrameName.RESUME: Action.RESUME,
+    FrameName.INSPECTING: Action.INSPECT, FrameName.LOCATING: Action.LOCATE,
+    FrameName.CATEGORIZATION: Action.CATEGORIZE, FrameName.BEING_LOCATED: Action.BEING_LOCATED,
+    FrameName.CONFIRMATION: Action.CONFIRM,
+}
+
+
+@dataclass(frozen=True)
+class Referent:
+    """What one frame element refers to.
+
+    Attributes:
+        element: the frame element ("GOAL").
+        phrase: the user's words for it ("to the PhD room").
+        symbol: the world symbol (``phdRoom``), or None (a class, a direction, the user).
+        cls: the class, for a CATEGORY or an instance whose class is known.
+        pose: ``pose(X, Y, Theta)`` from ``position/2``, when there is one.
+        area: the area the symbol is in (``located_in/2``), when known.
+    """
+
+    element: str
+    phrase: str
+    symbol: str | None = None
+    cls: str | None = None
+    pose: Compound | None = None
+    area: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        pose = list(self.pose.args) if isinstance(self.pose, Compound) else None
+        return {"element": self.element, "phrase": self.phrase, "symbol": self.symbol,
+                "class": self.cls, "pose": pose, "area": self.area}
+
+
+@dataclass(frozen=True)
+class Grounding:
+    """A frame tied to the world, or the question to ask when it cannot be.
+
+    Attributes:
+        frame: the frame grounded.
+        action: what to do.
+        referents: one per grounded element.
+        goal: the Prolog goal used (``position(phdRoom, Pose)``), or None.
+        question: the text to ask the user when it cannot ground, else None.
+        candidates: the symbols the question offers (ambiguity, nearest label).
+        element: the element the question is about.
+    """
+
+    frame: Frame
+    action: Action
+    referents: tuple[Referent, ...] = ()
+    goal: Compound | None = None
+    question: str | None = None
+    candidates: tuple[str, ...] = ()
+    element: str | None = None
+
+    @property
+    def grounded(self) -> bool:
+        return self.question is None
+
+    def referent(self, element: str) -> Referent | None:
+        return next((r for r in self.referents if r.element == element), None)
+
+    def to_json(self) -> dict[str, Any]:
+        from kb.terms import to_text
+        return {
+            "frame": self.frame.to_json(), "action": self.action.value,
+            "referents": [r.to_json() for r in self.referents],
+            "goal": to_text(self.goal) if self.goal is not None else None,
+            "question": self.question, "candidates": list(self.candidates),
+        }
+
+
+# ----- phrases ---------------------------------------------------------------
+
+_PREPOSITIONS = [
+    "in front of", "on top of", "next to", "close to", "nearest to", "over to", "up to",
+    "away from", "out of", "by crossing", "to", "into", "towards", "toward", "onto", "in",
+    "on", "at", "near", "inside", "behind", "under", "beside", "between", "through",
+    "along", "across", "via", "past", "from", "for", "with", "straight to", "back to",
+]
+_DETERMINERS = {"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "his",
+                "her", "their", "some", "any", "all", "both", "every", "each", "another"}
+# relative phrases: "the window in the corridor", "the printer that is in the lab"
+_RELATIVE = re.compile(
+    r"^(?P<head>.+?)\s+(?:(?:that|which|who)\s+(?:is|are|'s)\s+)?"
+    r"(?:in|inside|of|at|on)\s+(?P<area>.+)$")
+_CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
+_WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
+
+
+def symbol_phrase(symbol: str) -> str:
+    """A symbol's words: ``phdRoom`` -> "phd room", ``EmergencyDoor`` -> "emergency door"."""
+    return " ".join(_CAMEL.sub(" ", symbol).replace("_", " ").lower().split())
+
+
+def class_phrase(cls: str) -> str:
+    """A class's phrase from its name (see :func:`symbol_phrase`)."""
+    return symbol_phrase(cls)
+
+
+def _strip_preposition(text: str) -> str:
+    low = text.lower()
+    for prep in sorted(_PREPOSITIONS, key=len, reverse=True):
+        if low.startswith(prep + " "):
+            return text[len(prep) + 1:].strip()
+    return text
+
+
+def normalise_phrase(text: str) -> str:
+    """Lower case, no preposition, no determiner, single spaces.
+
+    Examples:
+        >>> normalise_phrase("to the PhD  Room")
+        'phd room'
+    """
+    text = _strip_preposition(" ".join(text.split()))
+    words = [w for w in _WORD.findall(text.lower())]
+    while words and words[0] in _DETERMINERS:
+        words = words[1:]
+    return " ".join(words)
+
+
+def _singular(phrase: str) -> str:
+    words = phrase.split()
+    if not words:
+        return phrase
+    w = words[-1]
+    if w.endswith("ies") and len(w) > 4:
+        w = w[:-3] + "y"
+    elif w.endswith(("ches", "shes", "sses", "xes")):
+        w = w[:-2]
+    elif w.endswith("s") and not w.endswith("ss") and len(w) > 3:
+        w = w[:-1]
+    return " ".join(words[:-1] + [w])
+
+
+def _variants(phrase: str) -> list[str]:
+    """Spellings a label may have for the phrase: "phd room", "phd rooms", "phdroom"."""
+    base = normalise_phrase(phrase)
+    out = [base, _singular(base), base.replace(" ", ""), base.replace(" ", "_"), base.replace("-", " ")]
+    seen: list[str] = []
+    for v in out:
+        if v and v not in seen:
+            seen.append(v)
+    return seen
+
+
+def _camel(phrase: str) -> str:
+    words = phrase.split()
+    return words[0] + "".join(w[:1].upper() + w[1:] for w in words[1:]) if words else ""
+
+
+# ----- KB look-ups -----------------------------------------------------------
+
+def _labelled(kb: Any, phrase: str) -> list[str]:
+    """Symbols whose label is one of the phrase's spellings (any case)."""
+    found: list[str] = []
+    for v in _variants(phrase):
+        for answer in kb.query(term("label", Var("S"), v)):
+            if isinstance(answer["S"], str) and answer["S"] not in found:
+                found.append(answer["S"])
+        # a symbol typed as itself: "phdRoom", "phd room" -> phdRoom
+        sym = _camel(v)
+        if sym and sym not in found and (kb.ask(term("label", sym, Var("_"))) or kb.ask(term("area", sym))
+                                         or kb.ask(term("object", sym, Var("_P"), Var("_Q")))):
+            found.append(sym)
+    if not found:
+        # labels in another case ("PhD room"): compare normalised
+        target = set(_variants(phrase))
+        for answer in _all_labels(kb):
+            if normalise_phrase(answer[1]) in target and answer[0] not in found:
+                found.append(answer[0])
+    return found
+
+
+def _all_labels(kb: Any) -> list[tuple[str, str]]:
+    out = []
+    for a in kb.query(term("label", Var("S"), Var("P"))):
+        s, p = a["S"], a["P"]
+        p = getattr(p, "value", p)
+        if isinstance(s, str) and isinstance(p, str):
+            out.append((s, p))
+    return out
+
+
+def _classes(kb: Any) -> dict[str, str]:
+    """Class -> phrase, from the domain facts (``subclass_of/2``) and ``label/2``."""
+    classes: dict[str, str] = {}
+    for a in kb.query(term("subclass_of", Var("C"), Var("S"))):
+        for c in (a["C"], a["S"]):
+            if isinstance(c, str) and c not in classes:
+                classes[c] = class_phrase(c)
+    for a in kb.query(term("instance_of", Var("_X"), Var("C"))):
+        c = a["C"]
+        if isinstance(c, str) and c not in classes:
+            classes[c] = class_phrase(c)
+    for c in list(classes):
+        for a in kb.query(term("label", c, Var("P"))):
+            p = getattr(a["P"], "value", a["P"])
+            if isinstance(p, str):
+                classes[c] = normalise_phrase(p)
+    return classes
+
+
+def _class_of_phrase(kb: Any, phrase: str) -> str | None:
+    variants = set(_variants(phrase))
+    for cls, cphrase in _classes(kb).items():
+        if cphrase in variants or _singular(cphrase) in variants:
+            return cls
+    return None
+
+
+def _instances(kb: Any, cls: str) -> list[str]:
+    out = []
+    for a in kb.query(term("isa", Var("X"), cls)):
+        if isinstance(a["X"], str) and a["X"] not in out:
+            out.append(a["X"])
+    return out
+
+
+def _pose(kb: Any, symbol: str) -> Compound | None:
+    a = kb.query_one(term("position", symbol, Var("Pose")))
+    return a["Pose"] if a else None
+
+
+def _area(kb: Any, symbol: str) -> str | None:
+    if kb.ask(term("area", symbol)):
+        return None
+    a = kb.query_one(term("located_in", symbol, Var("A")))
+    return a["A"] if a else None
+
+
+def _name(kb: Any, symbol: str) -> str:
+    """How the robot names a symbol: its label, else its words."""
+    a = kb.query_one(term("label", symbol, Var("P")))
+    if a:
+        p = getattr(a["P"], "value", a["P"])
+        if isinstance(p, str):
+            return p
+    return symbol_phrase(symbol)
+
+
+def _plural(phrase: str) -> str:
+    if phrase.endswith(("s", "x", "ch", "sh")):
+        return phrase + "es"
+    if phrase.endswith("y") and phrase[-2:-1] not in "aeiou":
+        return phrase[:-1] + "ies"
+    return phrase + "s"
+
+
+def _article(phrase: str) -> str:
+    return ("an " if phrase[:1] in "aeiou" else "a ") + phrase
+
+
+@dataclass
+class _Found:
+    symbols: list[str] = field(default_factory=list)
+    cls: str | None = None
+    area: str | None = None  # the relative phrase's area, when given
+
+
+def ground_phrase(kb: Any, phrase: str) -> _Found:
+    """The symbols a phrase may refer to (see the module doc for the order)."""
+    base = normalise_phrase(phrase)
+    found = _Found(_labelled(kb, base))
+    if found.symbols:
+        return found
+    m = _RELATIVE.match(base)
+    if m:
+        head, area_phrase = m.group("head"), m.group("area")
+        areas = [s for s in _labelled(kb, area_phrase)]
+        if areas:
+            heads = _labelled(kb, head)
+            cls = None
+            if not heads:
+                cls = _class_of_phrase(kb, head)
+                heads = _instances(kb, cls) if cls else []
+            inside = [s for s in heads if any(kb.ask(term("located_in", s, a)) for a in areas)]
+            return _Found(inside if inside else [], cls, areas[0])
+    cls = _class_of_phrase(kb, base)
+    if cls:
+        return _Found(_instances(kb, cls), cls)
+    return found
+
+
+def _referent(kb: Any, element: str, phrase: str, symbol: str, cls: str | None = None) -> Referent:
+    return Referent(element, phrase, symbol, cls, _pose(kb, symbol), _area(kb, symbol))
+
+
+def _hint(kb: Any, phrase: str, cls: str | None) -> str:
+    """The domain's hint for a missing referent: "printers are usually in an office"."""
+    cls = cls or _class_of_phrase(kb, phrase)
+    if not cls:
+        return ""
+    seen = {cls}
+    todo = [cls]
+    while todo:
+        c = todo.pop(0)
+        a = kb.query_one(term("class_property", c, "typicalLocation", Var("P")))
+        if a:
+            place = a["P"]
+            place = class_phrase(place) if isinstance(place, str) else str(getattr(place, "value", place))
+            return f"{_plural(class_phrase(cls))} are usually in {_article(place)}"
+        for s in kb.query(term("subclass_of", c, Var("S"))):
+            if isinstance(s["S"], str) and s["S"] not in seen:
+                seen.add(s["S"])
+                todo.append(s["S"])
+    return ""
+
+
+def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: bool) -> Referent | Grounding:
+    """One element -> a Referent, or the Grounding that asks about it."""
+    phrase = frame.get(element) or ""
+    words = normalise_phrase(phrase)
+    if words in {"here", "there", "over here", "over there"}:
+        return Grounding(frame, action, question=f"Where is {words}? Tell me the place's name.",
+                         element=element)
+    found = ground_phrase(kb, phrase)
+    if len(found.symbols) == 1:
+        ref = _referent(kb, element, phrase, found.symbols[0], found.cls)
+        if need_pose and ref.pose is None:
+            return Grounding(frame, action, (ref,), question=(
+                f"I know {_name(kb, ref.symbol)} but not where it is: where is it?"),
+                candidates=(ref.symbol,), element=element)
+        return ref
+    if len(found.symbols) > 1:
+        options = []
+        for s in found.symbols:
+            area = _area(kb, s)
+            options.append(f"the one in the {_name(kb, area)}" if area else f"the {_name(kb, s)}")
+        if len(set(options)) < len(options):
+            options = [_name(kb, s) + (f" in {_name(kb, _area(kb, s))}" if _area(kb, s) else "")
+                       for s in found.symbols]
+        listed = ", ".join(options[:-1]) + " or " + options[-1]
+        return Grounding(frame, action, question=f"Which {words}: {listed}?",
+                         candidates=tuple(found.symbols), element=element)
+    # nothing: the nearest label, else the domain's hint
+    labels = _all_labels(kb)
+    by_phrase: dict[str, str] = {}
+    for s, p in labels:
+        by_phrase.setdefault(normalise_phrase(p), s)
+    near = difflib.get_close_matches(words, list(by_phrase), n=1, cutoff=0.75) if words else []
+    if near:
+        s = by_phrase[near[0]]
+        return Grounding(frame, action, question=f"Do you mean the {near[0]}?", candidates=(s,),
+                         element=element)
+    hint = _hint(kb, words, found.cls)
+    where = "where" if not found.area else f"where in {_name(kb, found.area)}"
+    if hint:
+        question = f"I don't know any {words} here; {hint}: which one?"
+    else:
+        question = f"I don't know the {words}: {where} is it?"
+    return Grounding(frame, action, question=question, element=element)
+
+
+def ground(kb: Any, frame: Frame) -> Grounding:
+    """Ground one frame in the world KB (see the module doc)."""
+    action = _ACTIONS.get(frame.name, Action.UNSUPPORTED)
+    if action is Action.GO_TO:
+        if frame.get("GOAL") is None:
+            return Grounding(frame, Action.MOVE)
+        r = _resolve(kb, frame, action, "GOAL", need_pose=True)
+        if isinstance(r, Grounding):
+            return r
+        return Grounding(frame, action, (r,), term("position", r.symbol, Var("Pose")))
+    if action in (Action.INSPECT, Action.LOCATE):
+        element = "GROUND" if action is Action.INSPECT else "SOUGHT_ENTITY"
+        if frame.get(element) is None:
+            return Grounding(frame, action, question="What should I look for?", element=element)
+        phrase = frame.get(element) or ""
+        if action is Action.LOCATE and frame.get("GROUND"):
+            # "find the printer in the lab": the ground is a relative area
+            frame_for = Frame(frame.name, ((element, f"{phrase} {frame.get('GROUND')}"),), frame.lexical_unit,
+                              frame.text)
+            r = _resolve(kb, frame_for, action, element, need_pose=action is Action.INSPECT)
+        else:
+            r = _resolve(kb, frame, action, element, need_pose=action is Action.INSPECT)
+        if isinstance(r, Grounding):
+            return Grounding(frame, action, r.referents, r.goal, r.question, r.candidates, r.element)
+        return Grounding(frame, action, (r,), term("position", r.symbol, Var("Pose")))
+    if action is Action.CATEGORIZE:
+        phrase = frame.get("CATEGORY") or ""
+        cls = _class_of_phrase(kb, phrase)
+        if cls is None:
+            return Grounding(frame, action, question=(
+                f"I don't know what {_article(normalise_phrase(phrase) or 'thing')} is: "
+                "what kind of thing is it?"), element="CATEGORY")
+        ref = Referent("CATEGORY", phrase, None, cls)
+        return Grounding(frame, action, (ref,), term("subclass_of", cls, Var("Super")))
+    if action is Action.BEING_LOCATED:
+        refs = []
+        for element in ("THEME", "LOCATION"):
+            phrase = frame.get(element)
+            if phrase is None:
+                continue
+            found = ground_phrase(kb, phrase)
+            sym = found.symbols[0] if len(found.symbols) == 1 else None
+            refs.append(_referent(kb, element, phrase, sym, found.cls) if sym else
+                        Referent(element, phrase, None, found.cls))
+        theme = next((r for r in refs if r.element == "THEME" and r.symbol), None)
+        goal = term("located_in", theme.symbol, Var("Area")) if theme else None
+        return Grounding(frame, action, tuple(refs), goal)
+    if action is Action.FOLLOW:
+        return Grounding(frame, action, (Referent("COTHEME", frame.get("COTHEME") or "me"),))
+    if action is Action.TURN:
+        return Grounding(frame, action, (Referent("DIRECTION", frame.get("DIRECTION") or frame.get("ANGLE") or ""),))
+    if action is Action.HOME:
+        return Grounding(frame, action, goal=term("home_pose", Var("Pose")))
+    return Grounding(frame, action)
