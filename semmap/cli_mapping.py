@@ -1,0 +1,231 @@
+"""``semmap build`` and ``semmap render``, and building a world from a bundled example.
+
+``semmap build -w W MAP.yaml TAGS.yaml`` loads and checks everything first (a bad map or
+tag is a one-line error and the world stays as it was), builds the semantic map, then
+writes into the world folder ``map.yaml`` + ``map.pgm``, ``tags.yaml``, ``cellmap.json``,
+``topology.graphml``, ``rooms.png`` (16-bit, same size and row order as the map image,
+each pixel the 1-based index of its area, 0 = none) and ``rooms.json``
+(``{"1": "phdRoom", ...}``), and replaces the world's mapping facts in one transaction.
+
+``semmap render -w W [--out DIR] [--route FROM TO]`` draws the world's semantic map.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Iterable
+
+import cv2
+import numpy as np
+
+from mapping.build import SemanticMap, Update, build_world_map, terminal_progress
+from mapping.cellmap import cell_map_json
+from mapping.facts import apply_update, store_world_map
+from mapping.occupancy import MapError, load_map, save_map
+from mapping.planning import plan_route
+from mapping.render import render
+from mapping.tags import dump_tags, load_tags
+from mapping.topology import write_graphml
+from semmap.cli_common import add_world_option, open_world, world_path
+
+__all__ = ["register", "init_example", "write_world_map", "update_world_map", "load_world_map",
+           "EXAMPLES_DIR", "ARTEFACTS"]
+
+EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "examples"
+"""Where the bundled examples live (``examples/office``, ``examples/home``)."""
+
+ARTEFACTS = ("map.yaml", "map.pgm", "tags.yaml", "cellmap.json", "topology.graphml",
+             "rooms.png", "rooms.json")
+"""The files a build writes into the world folder."""
+
+
+def _stage(sm: SemanticMap, tags_text: str, staging: Path) -> None:
+    """Write every artefact of ``sm`` into ``staging``."""
+    save_map(sm.map, staging / "map.yaml", image_name="map.pgm")
+    (staging / "tags.yaml").write_text(tags_text, encoding="utf-8")
+    (staging / "cellmap.json").write_text(cell_map_json(sm.cells, sm.map), encoding="utf-8")
+    write_graphml(sm.topology, staging / "topology.graphml")
+    labels = sm.rooms.labels
+    if len(sm.rooms.names) > 65535:
+        raise MapError(f"rooms.png: {len(sm.rooms.names)} areas do not fit a 16-bit image")
+    if not cv2.imwrite(str(staging / "rooms.png"), labels.astype(np.uint16)):
+        raise MapError(f"cannot write {staging / 'rooms.png'}")
+    (staging / "rooms.json").write_text(
+        json.dumps({str(i + 1): n for i, n in enumerate(sm.rooms.names)}, indent=1), encoding="utf-8")
+
+
+def _publish(staging: Path, world: Path, names: Iterable[str]) -> None:
+    for name in names:
+        src = staging / name
+        if src.exists():
+            with open(src, "rb") as fh:
+                os.fsync(fh.fileno())
+            os.replace(src, world / name)
+
+
+def write_world_map(kb, sm: SemanticMap, tags_text: str | None = None) -> int:
+    """Store a built semantic map in an open world: artefacts and facts.
+
+    The artefacts are written to a temporary folder inside the world first; the facts
+    replace the world's mapping facts in one transaction and the snapshot is saved; only
+    then do the files move into place.  If anything fails before that, the world folder
+    is left as it was.
+
+    Args:
+        kb: the open :class:`kb.store.WorldKB`.
+        sm: the semantic map.
+        tags_text: the text for ``tags.yaml`` (default: the tags written out).
+
+    Returns:
+        The number of facts asserted.
+    """
+    world = Path(kb.path)
+    staging = Path(tempfile.mkdtemp(prefix=".build-", dir=str(world)))
+    try:
+        _stage(sm, tags_text if tags_text is not None else dump_tags(sm.tags), staging)
+        n = store_world_map(kb, sm)
+        kb.save()
+        _publish(staging, world, ARTEFACTS)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return n
+
+
+def update_world_map(kb, update: Update) -> None:
+    """Apply an incremental update (:func:`mapping.build.add_object` / ``add_area``) to an
+    open world: its facts in one transaction, then ``tags.yaml`` and the derived files."""
+    world = Path(kb.path)
+    staging = Path(tempfile.mkdtemp(prefix=".update-", dir=str(world)))
+    try:
+        _stage(update.map, dump_tags(update.map.tags), staging)
+        apply_update(kb, update)
+        _publish(staging, world, [a for a in ARTEFACTS if a not in ("map.yaml", "map.pgm")])
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def load_world_map(world: Path, known_types=None, progress=None) -> SemanticMap:
+    """Rebuild the semantic map of a built world from its ``map.yaml`` and ``tags.yaml``.
+
+    Raises:
+        MapError: the world has not been built (no map or tags in it).
+    """
+    for name in ("map.yaml", "tags.yaml"):
+        if not (world / name).is_file():
+            raise MapError(f"{world} has no {name}: build it first with "
+                           f"`semmap build -w {world} MAP.yaml TAGS.yaml`")
+    return build_world_map(load_map(world / "map.yaml"), load_tags(world / "tags.yaml", known_types),
+                           progress=progress)
+
+
+def _known_types(world: Path):
+    """The ontology's class names for tag validation, once the world has a taxonomy."""
+    try:
+        from ontology.taxonomy import load_world_taxonomy  # type: ignore
+    except ImportError:
+        return None
+    if not (world / "domain.owl").exists():
+        return None
+    try:
+        tax = load_world_taxonomy(world)
+        classes = getattr(tax, "classes", None)
+        names = classes() if callable(classes) else classes
+        return set(names) if names else None
+    except Exception:  # the ontology part reports its own errors on its own commands
+        return None
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    world = world_path(args)
+    known = _known_types(world) if world.is_dir() else None
+    m = load_map(args.map)
+    tags_path = Path(args.tags)
+    tags = load_tags(tags_path, known)
+    tags_text = tags_path.read_text(encoding="utf-8")
+    sm = build_world_map(m, tags, robot_radius=args.robot_radius, progress=terminal_progress())
+    with open_world(args) as kb:
+        n = write_world_map(kb, sm, tags_text)
+    print(f"built {world}: {len(tags.areas)} areas, {len(tags.objects)} objects, "
+          f"{len(sm.cells.cells)} cells ({sm.grid.x_min:.2f} x {sm.grid.y_min:.2f} m minimum), "
+          f"{sm.topology.number_of_nodes()} topological nodes, {n} facts")
+    return 0
+
+
+def _target(text: str):
+    parts = text.split(",")
+    if len(parts) in (2, 3):
+        try:
+            return tuple(float(p) for p in parts)
+        except ValueError:
+            pass
+    return text
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    world = world_path(args)
+    if not world.is_dir():
+        raise MapError(f"no world at {world}: create one with `semmap init -w {world}`")
+    sm = load_world_map(world, _known_types(world), progress=terminal_progress(label="render"))
+    route = plan_route(sm, _target(args.route[0]), _target(args.route[1])) if args.route else None
+    out = Path(args.out) if args.out else world / "render"
+    for p in render(sm, out, route):
+        print(p)
+    if route is not None:
+        for k, w in enumerate(route.waypoints):
+            x, y, th = w.pose
+            print(f"{k}: {w.behaviour} -> {w.name} ({x:.2f}, {y:.2f}, {th:.2f})")
+        print(f"length {route.length:.2f} m")
+    return 0
+
+
+def init_example(world_path: str | os.PathLike, name: str) -> None:
+    """Make ``world_path`` a world built from the bundled example ``name`` (office|home).
+
+    Raises:
+        MapError: an unknown example.
+    """
+    src = EXAMPLES_DIR / name
+    if not (src / "tags.yaml").is_file():
+        known = sorted(p.name for p in EXAMPLES_DIR.iterdir() if (p / "tags.yaml").is_file()) \
+            if EXAMPLES_DIR.is_dir() else []
+        raise MapError(f"unknown example {name!r} (known: {', '.join(known) or 'none installed'})")
+    from kb.store import WorldKB
+
+    world = Path(world_path)
+    with WorldKB.open(world, create=True) as kb:
+        try:
+            from ontology.bridge import sync_domain  # type: ignore
+            from ontology.taxonomy import load_world_taxonomy  # type: ignore
+        except ImportError:
+            pass
+        else:
+            sync_domain(kb, load_world_taxonomy(world))
+        tags = load_tags(src / "tags.yaml", _known_types(world))
+        sm = build_world_map(load_map(src / "map.yaml"), tags)
+        write_world_map(kb, sm, (src / "tags.yaml").read_text(encoding="utf-8"))
+    for extra in ("scene.yaml", "README.md"):
+        if (src / extra).is_file():
+            shutil.copyfile(src / extra, world / extra)
+
+
+def register(subparsers) -> None:
+    """Add ``build`` and ``render`` to the ``semmap`` command line."""
+    p = subparsers.add_parser("build", help="metric map + tags -> cells, rooms, topology, facts")
+    add_world_option(p)
+    p.add_argument("map", metavar="MAP.yaml", help="a ROS map_server map (yaml + pgm/png)")
+    p.add_argument("tags", metavar="TAGS.yaml", help="the area and object tags")
+    p.add_argument("--robot-radius", type=float, default=0.2, metavar="M",
+                   help="robot radius in metres for free space (default 0.2)")
+    p.set_defaults(func=cmd_build)
+
+    p = subparsers.add_parser("render", help="draw the semantic map (PNGs)")
+    add_world_option(p)
+    p.add_argument("--out", metavar="DIR", help="folder for the PNGs (default: WORLD/render)")
+    p.add_argument("--route", nargs=2, metavar=("FROM", "TO"),
+                   help="also draw the route between two areas, objects or X,Y points")
+    p.set_defaults(func=cmd_render)

@@ -1,0 +1,103 @@
+import json
+import shutil
+
+import cv2
+import numpy as np
+import yaml
+
+from kb.store import WorldKB
+from kb.terms import Var, term
+from mapping.occupancy import load_map
+from semmap.cli import main
+from semmap.cli_mapping import init_example
+
+from ._maps import EXAMPLES
+
+
+def _new_world(tmp_path):
+    w = tmp_path / "world"
+    WorldKB.open(w, create=True).close()
+    return w
+
+
+def _snapshot(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file() and p.name != ".lock"}
+
+
+def test_build_writes_the_artefacts_and_the_facts(tmp_path, capsys):
+    w = _new_world(tmp_path)
+    ex = EXAMPLES / "office"
+    assert main(["build", "-w", str(w), str(ex / "map.yaml"), str(ex / "tags.yaml")]) == 0
+    for name in ("map.yaml", "map.pgm", "tags.yaml", "cellmap.json", "topology.graphml",
+                 "rooms.png", "rooms.json"):
+        assert (w / name).is_file(), name
+    assert "6 areas, 20 objects" in capsys.readouterr().out
+    with WorldKB.open(w, readonly=True) as kb:
+        assert kb.query_text("position(phdRoom, P)")
+        assert len(kb.query(term("area", Var("A")))) == 6
+
+
+def test_rooms_png_is_16_bit_with_the_map_size_and_area_indices(tmp_path):
+    w = _new_world(tmp_path)
+    ex = EXAMPLES / "office"
+    main(["build", "-w", str(w), str(ex / "map.yaml"), str(ex / "tags.yaml")])
+    img = cv2.imread(str(w / "rooms.png"), cv2.IMREAD_UNCHANGED)
+    m = load_map(w / "map.yaml")
+    assert img.dtype == np.uint16 and img.shape == (m.height, m.width)
+    names = json.loads((w / "rooms.json").read_text())
+    r, c = m.world_to_pixel(3.0, 2.5)          # the phd room's tag, row 0 = top as in the map
+    assert names[str(int(img[r, c]))] == "phdRoom"
+    assert int(img[m.world_to_pixel(0.1, 0.1)]) == 0
+
+
+def test_bad_tags_exit_2_and_leave_the_world_as_it_was(tmp_path, capsys):
+    w = _new_world(tmp_path)
+    ex = EXAMPLES / "office"
+    main(["build", "-w", str(w), str(ex / "map.yaml"), str(ex / "tags.yaml")])
+    before = _snapshot(w)
+    doc = yaml.safe_load((ex / "tags.yaml").read_text())
+    doc["areas"][0]["x"] = 0.5                  # in the outer wall
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(doc))
+    capsys.readouterr()
+    assert main(["build", "-w", str(w), str(ex / "map.yaml"), str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "areas[0] (phdRoom)" in err and "wall" in err and "\n" not in err
+    assert _snapshot(w) == before
+
+
+def test_rebuilding_gives_the_same_world(tmp_path):
+    w = _new_world(tmp_path)
+    ex = EXAMPLES / "home"
+    args = ["build", "-w", str(w), str(ex / "map.yaml"), str(ex / "tags.yaml")]
+    main(args)
+    first = (w / "world.pl").read_text()
+    main(args)
+    assert (w / "world.pl").read_text() == first
+
+
+def test_render_writes_readable_pngs_and_a_route(tmp_path, capsys):
+    w = tmp_path / "world"
+    init_example(w, "office")
+    out = tmp_path / "pics"
+    assert main(["render", "-w", str(w), "--out", str(out), "--route", "phdRoom", "coffeeMachine1"]) == 0
+    text = capsys.readouterr().out
+    assert "cross_door(door1)" in text
+    for name in ("areas.png", "cells.png", "topology.png", "overview.png", "route.png"):
+        img = cv2.imread(str(out / name))
+        assert img is not None and img.shape[0] > 500, name
+
+
+def test_render_of_an_unbuilt_world_says_to_build(tmp_path, capsys):
+    w = _new_world(tmp_path)
+    assert main(["render", "-w", str(w)]) == 2
+    assert "semmap build" in capsys.readouterr().err
+
+
+def test_init_example_gives_a_built_world_with_its_scene(tmp_path):
+    w = tmp_path / "home"
+    init_example(w, "home")
+    assert (w / "scene.yaml").is_file()
+    with WorldKB.open(w, readonly=True) as kb:
+        assert kb.query_one(term("in_area", "fireplace1", Var("A")))["A"] == "livingRoom"
+        assert len(kb.query(term("object", Var("O"), Var("P"), Var("Q")))) == 41
