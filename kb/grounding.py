@@ -222,7 +222,9 @@ def _singular(phrase: str) -> str:
 def _variants(phrase: str) -> list[str]:
     """Spellings a label may have for the phrase: "phd room", "phd rooms", "phdroom"."""
     base = normalise_phrase(phrase)
-    out = [base, _singular(base), base.replace(" ", ""), base.replace(" ", "_"), base.replace("-", " ")]
+    # a symbol typed as a name: "phdRoom" -> "phd room"
+    camel = normalise_phrase(symbol_phrase(_strip_preposition(" ".join(phrase.split()))))
+    out = [base, _singular(base), base.replace(" ", ""), base.replace(" ", "_"), base.replace("-", " "), camel]
     seen: list[str] = []
     for v in out:
         if v and v not in seen:
@@ -347,7 +349,7 @@ class _Found:
 def ground_phrase(kb: Any, phrase: str) -> _Found:
     """The symbols a phrase may refer to (see the module doc for the order)."""
     base = normalise_phrase(phrase)
-    found = _Found(_labelled(kb, base))
+    found = _Found(_labelled(kb, phrase))
     if found.symbols:
         return found
     m = _RELATIVE.match(base)

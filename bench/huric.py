@@ -1,0 +1,192 @@
+"""HuRIC: how well the grammars read real spoken commands to a home robot.
+
+Reads ``../shared/data/huric/huric_en.jsonl`` (527 commands with their
+FrameNet frames) and prints, per frame and overall:
+
+* identification: the command's frames exactly right, in order;
+* element exact match: each gold element's span equal to ours after
+  lower-casing and whitespace normalisation (elements that only name the
+  addressee -- Agent, or a Theme/Inspector/Perceiver/Cognizer/Donor that is
+  "you" or "robot" -- are not scored);
+* coverage: commands parsed at all.
+
+"Robot frames" are those a wheeled base executes (DESIGN.md's first language
+table); the goals are >= 95 % identification and >= 90 % element match over
+commands made only of robot frames, and >= 90 % identification over all.
+The baseline, measured in the same run, is a keyword spotter that names the
+frame of the first known verb (no grammar): the ratio shows what the grammar
+adds.  The grammar was written from the FrameNet/HuRIC conventions, not from
+these sentences; ``--split`` also reports each HuRIC subset separately, as a
+check on sentences from other sources.
+
+Usage: ``python bench/huric.py [--split] [--errors N]``; ends with one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from grammars.frames import ParseError  # noqa: E402
+from grammars.parser import parse  # noqa: E402
+
+DATA = ROOT.parent / "shared" / "data" / "huric" / "huric_en.jsonl"
+
+#: HuRIC frame name -> ours
+_NAME = {"Being_in_category": "CATEGORIZATION"}
+ROBOT = {"MOTION", "CATEGORIZATION", "COTHEME", "CHANGE_DIRECTION", "INSPECTING", "LOCATING",
+         "BEING_LOCATED", "ARRIVING", "HOME", "STOP", "RESUME"}
+_ADDRESSEE_ROLES = {"THEME", "INSPECTOR", "PERCEIVER", "COGNIZER", "DONOR"}
+_ADDRESSEE = {"you", "robot"}
+
+#: the baseline's keyword list: first verb -> frame
+_KEYWORDS = {
+    "go": "MOTION", "move": "MOTION", "drive": "MOTION", "walk": "MOTION", "follow": "COTHEME",
+    "turn": "CHANGE_DIRECTION", "check": "INSPECTING", "inspect": "INSPECTING", "find": "LOCATING",
+    "search": "LOCATING", "look": "LOCATING", "enter": "ARRIVING", "bring": "BRINGING",
+    "take": "TAKING", "put": "PLACING", "place": "PLACING", "open": "CLOSURE", "close": "CLOSURE",
+    "switch": "CHANGE_OPERATIONAL_STATE", "this": "CATEGORIZATION", "there": "BEING_LOCATED",
+    "grab": "TAKING", "get": "BRINGING", "carry": "BRINGING", "give": "GIVING",
+}
+
+
+def frame_name(huric: str) -> str:
+    return _NAME.get(huric, huric.upper())
+
+
+def norm(span: str) -> str:
+    return re.sub(r"\s+", " ", span.strip().lower())
+
+
+def scored_elements(frame: dict) -> dict[str, str]:
+    out = {}
+    for name, span in frame["elements"].items():
+        role = name.upper()
+        if role == "AGENT":
+            continue
+        if role in _ADDRESSEE_ROLES and norm(span) in _ADDRESSEE:
+            continue
+        out[role] = norm(span)
+    return out
+
+
+def keyword_baseline(text: str) -> list[str]:
+    for word in text.lower().split():
+        if word in _KEYWORDS:
+            return [_KEYWORDS[word]]
+    return []
+
+
+def evaluate(rows: list[dict]) -> dict:
+    per = defaultdict(lambda: Counter())
+    overall = Counter()
+    robot = Counter()
+    base = Counter()
+    errors = []
+    t0 = time.perf_counter()
+    for row in rows:
+        gold = [frame_name(f["frame"]) for f in row["frames"]]
+        try:
+            frames = parse(row["text"])
+            ours = [f.name.value for f in frames]
+            parsed = True
+        except ParseError:
+            frames, ours, parsed = [], [], False
+        ident = ours == gold
+        only_robot = all(g in ROBOT for g in gold)
+        for bucket in ([overall, robot] if only_robot else [overall]):
+            bucket["commands"] += 1
+            bucket["parsed"] += parsed
+            bucket["identified"] += ident
+        base["commands"] += 1
+        base["identified"] += keyword_baseline(row["text"]) == gold
+        for i, gframe in enumerate(row["frames"]):
+            name = gold[i]
+            stat = per[name]
+            stat["frames"] += 1
+            stat["identified"] += ident
+            stat["parsed"] += parsed
+            mine = frames[i] if ident else None
+            mine_el = {n: norm(s) for n, s in mine.elements} if mine else {}
+            for role, span in scored_elements(gframe).items():
+                ok = mine_el.get(role) == span
+                stat["elements"] += 1
+                stat["element_ok"] += ok
+                overall["elements"] += 1
+                overall["element_ok"] += ok
+                if only_robot:
+                    robot["elements"] += 1
+                    robot["element_ok"] += ok
+        if not ident:
+            errors.append((row["text"], gold, ours))
+    seconds = time.perf_counter() - t0
+    return {"per": per, "overall": overall, "robot": robot, "base": base, "errors": errors,
+            "seconds": seconds}
+
+
+def pct(a: int, b: int) -> float:
+    return round(100.0 * a / b, 1) if b else 0.0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--split", action="store_true", help="also report each HuRIC subset")
+    ap.add_argument("--errors", type=int, default=0, help="print N misidentified commands")
+    args = ap.parse_args()
+    if not DATA.exists():
+        print(f"no corpus at {DATA}", file=sys.stderr)
+        return 2
+    rows = [json.loads(line) for line in DATA.read_text(encoding="utf-8").splitlines() if line.strip()]
+    res = evaluate(rows)
+    per, overall, robot, base = res["per"], res["overall"], res["robot"], res["base"]
+    print(f"HuRIC {len(rows)} commands, {sum(s['frames'] for s in per.values())} frames, "
+          f"{res['seconds']:.2f} s ({1000 * res['seconds'] / len(rows):.2f} ms a command)")
+    print(f"{'frame':28} {'n':>4} {'ident%':>7} {'elem%':>7} {'cover%':>7}")
+    figures = {"frames": {}}
+    for name in sorted(per, key=lambda n: -per[n]["frames"]):
+        s = per[name]
+        row = {"n": s["frames"], "identification": pct(s["identified"], s["frames"]),
+               "element_match": pct(s["element_ok"], s["elements"]),
+               "coverage": pct(s["parsed"], s["frames"])}
+        figures["frames"][name] = row
+        mark = "*" if name in ROBOT else " "
+        print(f"{mark}{name:27} {row['n']:>4} {row['identification']:>7} {row['element_match']:>7} {row['coverage']:>7}")
+    for label, s in (("robot-frame commands", robot), ("all commands", overall)):
+        print(f"{label:28} {s['commands']:>4} ident {pct(s['identified'], s['commands'])}%  "
+              f"elements {pct(s['element_ok'], s['elements'])}%  coverage {pct(s['parsed'], s['commands'])}%")
+    b = pct(base["identified"], base["commands"])
+    g = pct(overall["identified"], overall["commands"])
+    print(f"baseline (first-verb keyword spotter): ident {b}%; grammar/baseline = {g / b if b else 0:.2f}x")
+    figures.update({
+        "robot_identification": pct(robot["identified"], robot["commands"]),
+        "robot_element_match": pct(robot["element_ok"], robot["elements"]),
+        "robot_coverage": pct(robot["parsed"], robot["commands"]),
+        "all_identification": g, "all_element_match": pct(overall["element_ok"], overall["elements"]),
+        "all_coverage": pct(overall["parsed"], overall["commands"]),
+        "baseline_identification": b, "ms_per_command": round(1000 * res["seconds"] / len(rows), 3),
+    })
+    if args.split:
+        subsets = sorted({r["subset"] for r in rows})
+        figures["subsets"] = {}
+        for sub in subsets:
+            r = evaluate([x for x in rows if x["subset"] == sub])
+            o = r["overall"]
+            figures["subsets"][sub] = pct(o["identified"], o["commands"])
+            print(f"  subset {sub:12} {o['commands']:>4} ident {pct(o['identified'], o['commands'])}%  "
+                  f"elements {pct(o['element_ok'], o['elements'])}%")
+    for text, gold, ours in res["errors"][: args.errors]:
+        print(f"  MISS {text!r}: gold {gold} ours {ours}")
+    print(json.dumps(figures, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

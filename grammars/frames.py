@@ -1,0 +1,369 @@
+"""FrameNet frames: the values the grammars produce, and the Transformers that build them.
+
+A parse gives one or more :class:`Frame` values ("go to the kitchen and take
+the glass" is two).  Frame and element names are FrameNet's in upper case, so
+they compare directly with the HuRIC corpus; an element's span is the user's
+own text, preposition included (GOAL "to the phd room").
+
+Examples:
+    >>> f = Frame(FrameName.MOTION, (("GOAL", "to the phd room"),), "go", "go to the phd room")
+    >>> f.get("GOAL")
+    'to the phd room'
+    >>> f.to_json()
+    {'frame': 'MOTION', 'lexical_unit': 'go', 'elements': {'GOAL': 'to the phd room'}}
+"""
+
+from __future__ import annotations
+
+import enum
+import re
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+from lark import Token, Transformer, Tree, v_args
+
+from kb.errors import SemmapError
+
+__all__ = [
+    "ParseError",
+    "FrameName",
+    "Frame",
+    "ROBOT_FRAMES",
+    "FrameBuilder",
+    "MotionFrames",
+    "CategorizationFrames",
+    "ConfirmationFrames",
+]
+
+
+class ParseError(SemmapError):
+    """Text that no grammar set accepts.
+
+    Attributes:
+        text: the text that was parsed.
+        position: the character offset where parsing failed (None if unknown).
+    """
+
+    def __init__(self, message: str, text: str = "", position: int | None = None):
+        self.text = text
+        self.position = position
+        super().__init__(message)
+
+
+class FrameName(enum.Enum):
+    """The frames the grammars recognise (FrameNet names, upper case)."""
+
+    MOTION = "MOTION"  #: go to the phd room
+    COTHEME = "COTHEME"  #: follow me
+    CHANGE_DIRECTION = "CHANGE_DIRECTION"  #: turn left / turn around
+    HOME = "HOME"  #: go home
+    STOP = "STOP"  #: stop
+    RESUME = "RESUME"  #: go on
+    INSPECTING = "INSPECTING"  #: check whether the window in the corridor is open
+    LOCATING = "LOCATING"  #: find the printer
+    ARRIVING = "ARRIVING"  #: enter the kitchen
+    CATEGORIZATION = "CATEGORIZATION"  #: this is the emergency door (HuRIC Being_in_category)
+    BEING_LOCATED = "BEING_LOCATED"  #: the printer is in the lab
+    CONFIRMATION = "CONFIRMATION"  #: yes / no, it is in the lab
+    BRINGING = "BRINGING"  #: bring me the book (manipulation: recognised, not executed)
+    TAKING = "TAKING"  #: take the glass
+    PLACING = "PLACING"  #: put the mug on the table
+    CLOSURE = "CLOSURE"  #: open the cabinet
+    CHANGE_OPERATIONAL_STATE = "CHANGE_OPERATIONAL_STATE"  #: turn on the tv
+    GIVING = "GIVING"  #: give me the towel
+    RELEASING = "RELEASING"  #: drop the vase
+    ATTACHING = "ATTACHING"  #: connect to the pc
+    PERCEPTION_ACTIVE = "PERCEPTION_ACTIVE"  #: look at me
+
+
+#: Frames a wheeled base carries out (DESIGN.md's first language table).
+ROBOT_FRAMES = frozenset({
+    FrameName.MOTION, FrameName.COTHEME, FrameName.CHANGE_DIRECTION, FrameName.HOME,
+    FrameName.STOP, FrameName.RESUME, FrameName.INSPECTING, FrameName.LOCATING,
+    FrameName.ARRIVING, FrameName.CATEGORIZATION, FrameName.BEING_LOCATED,
+    FrameName.CONFIRMATION,
+})
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One frame of a command.
+
+    Attributes:
+        name: the frame.
+        elements: ``(ELEMENT, span)`` pairs in the order they were said.
+        lexical_unit: the word(s) that evoked the frame ("go", "pick up").
+        text: the whole utterance the frame came from.
+    """
+
+    name: FrameName
+    elements: tuple[tuple[str, str], ...] = ()
+    lexical_unit: str = ""
+    text: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, FrameName):
+            object.__setattr__(self, "name", FrameName(self.name))
+        if isinstance(self.elements, dict):
+            object.__setattr__(self, "elements", tuple(self.elements.items()))
+        else:
+            object.__setattr__(self, "elements", tuple((str(k), str(v)) for k, v in self.elements))
+
+    def get(self, element: str, default: str | None = None) -> str | None:
+        """The span of ``element`` (first one if repeated), or ``default``."""
+        for name, span in self.elements:
+            if name == element:
+                return span
+        return default
+
+    @property
+    def element_names(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.elements)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON form: ``{"frame", "lexical_unit", "elements"}``."""
+        return {
+            "frame": self.name.value,
+            "lexical_unit": self.lexical_unit,
+            "elements": dict(self.elements),
+        }
+
+
+# ----- the transformers ------------------------------------------------------
+
+@dataclass
+class _Element:
+    name: str
+    start: int
+    end: int
+    nested: list = field(default_factory=list)
+
+
+@dataclass
+class _Lu:
+    start: int
+    end: int
+
+
+@dataclass
+class _Copula:
+    start: int
+    end: int
+
+
+#: rule name -> element name, where they differ from the upper-cased rule name
+_ELEMENT_RULES = {
+    "goal": "GOAL", "path": "PATH", "source": "SOURCE", "direction": "DIRECTION",
+    "turn_direction": "DIRECTION", "manner": "MANNER", "distance": "DISTANCE",
+    "cotheme_element": "COTHEME", "angle": "ANGLE", "ground": "GROUND",
+    "desired_state": "DESIRED_STATE", "sought_entity": "SOUGHT_ENTITY", "theme": "THEME",
+    "beneficiary": "BENEFICIARY", "area": "AREA", "closure_object": "CLOSURE_OBJECT",
+    "operational_state": "OPERATIONAL_STATE", "device": "DEVICE", "recipient": "RECIPIENT",
+    "phenomenon": "PHENOMENON", "location": "LOCATION", "subject": "SUBJECT",
+    "category": "CATEGORY", "answer": "ANSWER", "state_word": "STATE_WORD",
+    "rel_pron": "REL_PRON",
+}
+
+#: head words of a CONTAINER_PORTAL (closed by closing it) rather than a CONTAINING_OBJECT
+_PORTALS = frozenset(
+    "door doors window windows curtain curtains blind blinds shutter shutters gate gates "
+    "lid hatch shade shades drape drapes it".split()
+)
+
+_SPACE = re.compile(r"\s+")
+
+
+def _norm(text: str) -> str:
+    return _SPACE.sub(" ", text.strip())
+
+
+class FrameBuilder(Transformer):
+    """Shared part of the per-grammar Transformers: spans, lexical units, elements.
+
+    Every element rule becomes its span in the original text (so the user's
+    own words and casing are kept); the rules named ``*_lu`` give the lexical
+    unit; a frame rule gathers the elements below it.  Subclasses add one
+    method per frame of their grammar.
+    """
+
+    def __init__(self, text: str):
+        super().__init__(visit_tokens=False)
+        self.text = text
+
+    # -- helpers
+    def span(self, start: int, end: int) -> str:
+        return _norm(self.text[start:end])
+
+    def __default__(self, data: str, children: list, meta: Any) -> Any:
+        name = data.rsplit("__", 1)[-1]
+        if name.endswith("_lu"):
+            return _Lu(meta.start_pos, meta.end_pos)
+        if name == "copula" or name == "there_be":
+            return _Copula(meta.start_pos, meta.end_pos)
+        if name in _ELEMENT_RULES:
+            nested = [f for f in _flatten(children) if isinstance(f, Frame)]
+            return _Element(_ELEMENT_RULES[name], meta.start_pos, meta.end_pos, nested)
+        return Tree(data, children, meta)
+
+    def frame(self, name: FrameName, children: list, rename: dict | None = None) -> list[Frame]:
+        """One frame from a rule's children, followed by the frames nested in its elements."""
+        parts = list(_flatten(children))
+        lu = next((p for p in parts if isinstance(p, _Lu)), None)
+        elements = []
+        nested: list[Frame] = []
+        for p in parts:
+            if isinstance(p, _Element):
+                el = (rename or {}).get(p.name, p.name)
+                if el:
+                    elements.append((el, self.span(p.start, p.end)))
+                nested.extend(p.nested)
+            elif isinstance(p, Frame):
+                nested.append(p)
+        lexical = self.span(lu.start, lu.end).lower() if lu else ""
+        return [Frame(name, tuple(elements), lexical, self.text), *nested]
+
+    def start(self, children: list) -> list[Frame]:
+        return [f for f in _flatten(children) if isinstance(f, Frame)]
+
+    # shared by every set: common.lark's frames
+    def rel_located(self, children: list) -> Frame:
+        parts = list(_flatten(children))
+        cop = next(p for p in parts if isinstance(p, _Copula))
+        theme = next(p for p in parts if isinstance(p, _Element) and p.name == "REL_PRON")
+        loc = next(p for p in parts if isinstance(p, _Element) and p.name == "LOCATION")
+        return Frame(FrameName.BEING_LOCATED,
+                     (("THEME", self.span(theme.start, theme.end)),
+                      ("LOCATION", self.span(loc.start, loc.end))),
+                     self.span(cop.start, cop.end).lower(), self.text)
+
+    def being_located(self, children: list) -> list[Frame]:
+        parts = list(_flatten(children))
+        cop = next((p for p in parts if isinstance(p, _Copula)), None)
+        frames = self.frame(FrameName.BEING_LOCATED, children, {"SUBJECT": "THEME"})
+        head = frames[0]
+        frames[0] = Frame(head.name, head.elements,
+                          self.span(cop.start, cop.end).lower() if cop else "", self.text)
+        return frames
+
+    being_there = being_located
+
+
+def _flatten(items: Iterable) -> Iterable:
+    for item in items:
+        if isinstance(item, (list, tuple)):
+            yield from _flatten(item)
+        elif isinstance(item, Tree):
+            yield from _flatten(item.children)
+        elif isinstance(item, Token):
+            continue
+        else:
+            yield item
+
+
+def _frame_method(name: FrameName, rename: dict | None = None):
+    def method(self: FrameBuilder, children: list) -> list[Frame]:
+        return self.frame(name, children, rename)
+    method.__name__ = name.value.lower()
+    method.__doc__ = f"A {name.value} frame."
+    return method
+
+
+class MotionFrames(FrameBuilder):
+    """Transformer of the motion grammar set (motion.lark + manipulation.lark)."""
+
+    motion = _frame_method(FrameName.MOTION)
+    motion_elided = _frame_method(FrameName.MOTION)
+    home = _frame_method(FrameName.HOME)
+    stop = _frame_method(FrameName.STOP)
+    resume = _frame_method(FrameName.RESUME)
+    cotheme = _frame_method(FrameName.COTHEME)
+    change_direction = _frame_method(FrameName.CHANGE_DIRECTION)
+    locating = _frame_method(FrameName.LOCATING)
+    arriving = _frame_method(FrameName.ARRIVING)
+    bringing = _frame_method(FrameName.BRINGING)
+    taking = _frame_method(FrameName.TAKING)
+    placing = _frame_method(FrameName.PLACING)
+    change_operational_state = _frame_method(FrameName.CHANGE_OPERATIONAL_STATE)
+    giving = _frame_method(FrameName.GIVING)
+    releasing = _frame_method(FrameName.RELEASING)
+    attaching = _frame_method(FrameName.ATTACHING)
+    perception_active = _frame_method(FrameName.PERCEPTION_ACTIVE)
+
+    inspecting = _frame_method(FrameName.INSPECTING)
+
+    @v_args(meta=True)
+    def ground_state(self, meta: Any, children: list) -> list[_Element]:
+        """GROUND + DESIRED_STATE, or GROUND + a BEING_LOCATED frame."""
+        parts = list(_flatten(children))
+        cop = next(p for p in parts if isinstance(p, _Copula) and p.start > meta.start_pos)
+        ground = _Element("GROUND", meta.start_pos, cop.start)
+        loc = next((p for p in parts if isinstance(p, _Element) and p.name == "LOCATION"
+                    and p.start >= cop.end), None)
+        if loc is not None:
+            ground.nested.append(Frame(
+                FrameName.BEING_LOCATED,
+                (("THEME", self.span(meta.start_pos, cop.start)), ("LOCATION", self.span(loc.start, loc.end))),
+                self.span(cop.start, cop.end).lower(), self.text))
+            return [ground]
+        word = next((p for p in parts if isinstance(p, _Element) and p.name == "STATE_WORD"), None)
+        # "are switched off" -> "off": the state, not the participle
+        state = _Element("DESIRED_STATE", word.start, word.end) if word else \
+            _Element("DESIRED_STATE", cop.start, meta.end_pos)
+        return [ground, state]
+
+    def closure(self, children: list) -> list[Frame]:
+        frames = self.frame(FrameName.CLOSURE, children)
+        head = frames[0]
+        obj = head.get("CLOSURE_OBJECT", "")
+        words = obj.lower().split()
+        role = "CONTAINER_PORTAL" if words and words[-1] in _PORTALS else "CONTAINING_OBJECT"
+        frames[0] = Frame(head.name, tuple((role if n == "CLOSURE_OBJECT" else n, s) for n, s in head.elements),
+                          head.lexical_unit, head.text)
+        return frames
+
+    def start(self, children: list) -> list[Frame]:
+        frames = super().start(children)
+        # an elided verb ("... and then in the bathroom") repeats the last motion verb
+        out: list[Frame] = []
+        for f in frames:
+            if f.name is FrameName.MOTION and not f.lexical_unit:
+                prev = next((p.lexical_unit for p in reversed(out) if p.name is FrameName.MOTION), "go")
+                f = Frame(f.name, f.elements, prev, f.text)
+            out.append(f)
+        return out
+
+
+class CategorizationFrames(FrameBuilder):
+    """Transformer of the categorization grammar set."""
+
+    def categorization(self, children: list) -> list[Frame]:
+        parts = list(_flatten(children))
+        cop = next((p for p in parts if isinstance(p, _Copula)), None)
+        frames = self.frame(FrameName.CATEGORIZATION, children, {"SUBJECT": "ITEM"})
+        head = frames[0]
+        frames[0] = Frame(head.name, head.elements,
+                          self.span(cop.start, cop.end).lower() if cop else "", self.text)
+        return frames
+
+
+class ConfirmationFrames(FrameBuilder):
+    """Transformer of the confirmation grammar set."""
+
+    def confirmation(self, children: list) -> list[Frame]:
+        frames = self.frame(FrameName.CONFIRMATION, children)
+        head = frames[0]
+        answer = head.get("ANSWER")
+        lexical = answer.lower() if answer else ""
+        elements = tuple((n, s.lower() if n == "ANSWER" else s) for n, s in head.elements)
+        # the answer's polarity, normalised: "yeah" is yes, "nope" is no
+        if answer is not None:
+            elements = tuple((n, _polarity(s) if n == "ANSWER" else s) for n, s in elements)
+        return [Frame(head.name, elements, lexical, self.text)]
+
+
+_YES = {"yes", "yeah", "yep", "sure", "correct", "right", "exactly", "ok", "okay", "of course",
+        "that is right", "that's right", "that 's right", "go ahead", "do it", "affirmative"}
+
+
+def _polarity(answer: str) -> str:
+    return "yes" if _norm(answer.lower()) in _YES else "no"

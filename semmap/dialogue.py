@@ -1,0 +1,280 @@
+"""The plain-language handler: a line -> frames -> grounding -> the robot's reply.
+
+``Dialogue(kb).handle(line) -> Turn``.  When the robot asks a question
+(unknown, ambiguous or misspelt referent), the dialogue remembers it, and the
+next line is read as the answer (the confirmation grammar first): "yes" takes
+the offered candidate, "the one in the lab" or "no, it is in the lab" picks
+by area, the name of a candidate picks it, "no" drops the command.
+
+Carrying out an action goes through an :class:`Executor`; the default
+:class:`ReportingExecutor` only reports ("Going to the phd room at (3.20,
+4.10).").  A simulated or real robot supplies its own.  Nothing here changes
+the KB: a malformed or hostile line gets a reply and leaves the world as it was.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from grammars.frames import Frame, FrameName, ParseError
+from grammars.parser import Context, Parser, default_parser
+from kb.errors import SemmapError
+from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
+from kb.terms import Compound
+
+__all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
+
+
+class Executor(Protocol):
+    """What carries out a grounded command; each method returns the reply text."""
+
+    def go_to(self, target: str, pose: Compound | None) -> str: ...
+    def follow(self) -> str: ...
+    def turn(self, direction: str) -> str: ...
+    def home(self) -> str: ...
+    def stop(self) -> str: ...
+    def resume(self) -> str: ...
+
+
+def _xy(pose: Compound | None) -> str:
+    if isinstance(pose, Compound) and pose.arity >= 2:
+        return f" at ({float(pose.args[0]):.2f}, {float(pose.args[1]):.2f})"
+    return ""
+
+
+class ReportingExecutor:
+    """An executor that moves nothing: it says what it would do."""
+
+    def go_to(self, target: str, pose: Compound | None) -> str:
+        return f"Going to {target}{_xy(pose)}."
+
+    def follow(self) -> str:
+        return "Following you."
+
+    def turn(self, direction: str) -> str:
+        return f"Turning {direction}." if direction else "Turning."
+
+    def home(self) -> str:
+        return "Going home."
+
+    def stop(self) -> str:
+        return "Stopping."
+
+    def resume(self) -> str:
+        return "Resuming."
+
+
+@dataclass(frozen=True)
+class Turn:
+    """One exchange: what the user said and what the robot did and answered."""
+
+    utterance: str
+    frames: tuple[Frame, ...] = ()
+    grounding: tuple[Grounding, ...] = ()
+    action: str = ""
+    reply: str = ""
+    question: bool = False
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "utterance": self.utterance,
+            "frames": [f.to_json() for f in self.frames],
+            "grounding": [g.to_json() for g in self.grounding],
+            "action": self.action,
+            "reply": self.reply,
+        }
+
+    def to_json_text(self) -> str:
+        return json.dumps(self.to_json(), ensure_ascii=False)
+
+
+@dataclass
+class _Pending:
+    grounding: Grounding
+    rest: list[Frame] = field(default_factory=list)
+
+
+_UNSUPPORTED = {
+    FrameName.BRINGING: "bring things", FrameName.TAKING: "pick things up",
+    FrameName.PLACING: "put things down", FrameName.CLOSURE: "open or close things",
+    FrameName.CHANGE_OPERATIONAL_STATE: "switch devices on or off", FrameName.GIVING: "hand things over",
+    FrameName.RELEASING: "hold or release things", FrameName.ATTACHING: "plug things in",
+    FrameName.PERCEPTION_ACTIVE: "look at things on request",
+}
+
+
+class Dialogue:
+    """The robot's side of a conversation over one world KB."""
+
+    def __init__(self, kb: Any, executor: Executor | None = None, parser: Parser | None = None):
+        self.kb = kb
+        self.executor: Executor = executor or ReportingExecutor()
+        self.parser = parser or default_parser()
+        self.pending: _Pending | None = None
+
+    # -- the one entry point
+    def handle(self, line: str) -> Turn:
+        """Answer one line of the user (never raises for bad input)."""
+        text = (line or "").strip()
+        if not text:
+            return Turn(line or "", action="NONE", reply="Say a command, for instance 'go to the kitchen'.")
+        if self.pending is not None:
+            return self._answer(text)
+        try:
+            frames = self.parser.parse(text, Context.MOTION)
+        except ParseError as exc:
+            return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+        return self._run(text, frames)
+
+    # -- commands
+    def _run(self, text: str, frames: list[Frame], done: tuple = (), replies: tuple = ()) -> Turn:
+        groundings = list(done)
+        said = list(replies)
+        todo = list(frames)
+        actions = []
+        while todo:
+            frame = todo.pop(0)
+            if frame.name is FrameName.BEING_LOCATED and (frame.get("THEME") or "").lower() in {"that", "which", "who"}:
+                continue  # a relative clause, already part of the previous element
+            try:
+                g = ground(self.kb, frame)
+            except SemmapError as exc:
+                said.append(f"Sorry: {exc}")
+                actions.append("ERROR")
+                continue
+            groundings.append(g)
+            if not g.grounded:
+                self.pending = _Pending(g, todo)
+                said.append(g.question or "")
+                return Turn(text, tuple(frames), tuple(groundings), g.action.value, " ".join(said), True)
+            said.append(self._execute(g))
+            actions.append(g.action.value)
+        action = actions[0] if len(set(actions)) == 1 else "+".join(actions) if actions else "NONE"
+        return Turn(text, tuple(frames), tuple(groundings), action, " ".join(s for s in said if s))
+
+    def _execute(self, g: Grounding) -> str:
+        a = g.action
+        ex = self.executor
+        if a is Action.GO_TO:
+            r = g.referents[0]
+            return ex.go_to(self._the(r), r.pose)
+        if a is Action.MOVE:
+            return f"Moving {g.frame.get('DIRECTION') or 'on'}."
+        if a is Action.FOLLOW:
+            return ex.follow()
+        if a is Action.TURN:
+            return ex.turn(g.referents[0].phrase if g.referents else "")
+        if a is Action.HOME:
+            return ex.home()
+        if a is Action.STOP:
+            return ex.stop()
+        if a is Action.RESUME:
+            return ex.resume()
+        if a is Action.INSPECT:
+            r = g.referents[0]
+            state = g.frame.get("DESIRED_STATE")
+            what = f" whether it {state}" if state else ""
+            return ex.go_to(self._the(r), r.pose).rstrip(".") + f" to check{what}."
+        if a is Action.LOCATE:
+            r = g.referents[0]
+            where = f"in {self._name(r.area)}" if r.area else ""
+            return f"{self._the(r)[:1].upper()}{self._the(r)[1:]} is {where}{_xy(r.pose)}.".replace("is  at", "is at")
+        if a is Action.CATEGORIZE:
+            r = g.referents[0]
+            return (f"I understand: this is {normalise_phrase(r.phrase)} (class {r.cls}); "
+                    "point at it with `semmap tag` to add it to the map.")
+        if a is Action.BEING_LOCATED:
+            theme = g.referent("THEME")
+            loc = g.referent("LOCATION")
+            if theme and theme.symbol and loc and loc.symbol:
+                if self.kb.ask(Compound("located_in", (theme.symbol, loc.symbol))):
+                    return f"Yes, I know: {self._the(theme)} is in {self._the(loc)}."
+                if theme.area:
+                    return f"As far as I know, {self._the(theme)} is in {self._name(theme.area)}."
+            return f"Thanks, noted: {normalise_phrase(theme.phrase) if theme else 'it'} " \
+                   f"{g.frame.lexical_unit or 'is'} {loc.phrase if loc else 'there'}."
+        if a is Action.CONFIRM:
+            return "There is nothing to confirm."
+        can = _UNSUPPORTED.get(g.frame.name, "do that")
+        return (f"I cannot {can}: I am a wheeled base with no arm. "
+                "I can go somewhere, follow you, turn, find or check things.")
+
+    def _name(self, symbol: str | None) -> str:
+        if not symbol:
+            return ""
+        a = self.kb.query_one(Compound("label", (symbol, _var())))
+        if a:
+            value = getattr(a["P"], "value", a["P"])
+            if isinstance(value, str):
+                return f"the {value}"
+        from kb.grounding import symbol_phrase
+        return f"the {symbol_phrase(symbol)}"
+
+    def _the(self, r: Referent) -> str:
+        return self._name(r.symbol) if r.symbol else normalise_phrase(r.phrase)
+
+    # -- answers to a question
+    def _answer(self, text: str) -> Turn:
+        pending = self.pending
+        assert pending is not None
+        g = pending.grounding
+        self.pending = None
+        try:
+            frames = self.parser.parse(text, Context.CONFIRMATION)
+        except ParseError:
+            frames = []
+        answer = frames[0] if frames and frames[0].name is FrameName.CONFIRMATION else None
+        chosen = self._choose(g, text, answer)
+        if chosen is not None:
+            element = g.element or "GOAL"
+            fixed = Frame(g.frame.name, tuple((n, s) if n != element else (n, self._phrase_of(chosen))
+                                              for n, s in g.frame.elements), g.frame.lexical_unit, g.frame.text)
+            return self._run(text, [fixed, *pending.rest], (), ())
+        if answer is not None and answer.get("ANSWER") == "no" and not answer.get("LOCATION") \
+                and not answer.get("THEME"):
+            return Turn(text, tuple(frames), (), "CANCEL", "All right, I won't.")
+        if answer is None and frames:
+            # not an answer but a new command: drop the question, do the command
+            return self._run(text, frames)
+        if answer is None:
+            try:
+                return self._run(text, self.parser.parse(text, Context.MOTION))
+            except ParseError as exc:
+                return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+        self.pending = pending  # still unanswered: ask again
+        return Turn(text, tuple(frames), (g,), "ASK", f"Sorry, I still don't know. {g.question}", True)
+
+    def _phrase_of(self, symbol: str) -> str:
+        a = self.kb.query_one(Compound("label", (symbol, _var())))
+        value = getattr(a["P"], "value", a["P"]) if a else None
+        return value if isinstance(value, str) else symbol
+
+    def _choose(self, g: Grounding, text: str, answer: Frame | None) -> str | None:
+        cands = list(g.candidates)
+        if answer is not None and answer.get("ANSWER") == "yes" and len(cands) == 1 \
+                and not answer.get("LOCATION") and not answer.get("THEME"):
+            return cands[0]
+        where = answer.get("LOCATION") if answer is not None else None
+        named = answer.get("THEME") if answer is not None else None
+        if where:
+            areas = ground_phrase(self.kb, where).symbols
+            inside = [c for c in cands if any(self.kb.ask(Compound("located_in", (c, a))) for a in areas)]
+            if len(inside) == 1:
+                return inside[0]
+            if not cands and len(areas) == 1:
+                return areas[0]  # "it is in the lab": go to the lab
+        phrase = named or (text if answer is None else None)
+        if phrase:
+            found = ground_phrase(self.kb, phrase).symbols
+            if cands:
+                found = [s for s in found if s in cands]
+            if len(found) == 1:
+                return found[0]
+        return None
+
+
+def _var():
+    from kb.terms import Var
+    return Var("P")

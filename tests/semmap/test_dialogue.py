@@ -1,0 +1,106 @@
+"""The dialogue: pending questions, answers, reports, and an unchanged KB."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from kb.store import WorldKB
+from kb.terms import Var, term
+from semmap.dialogue import Dialogue
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _fill(kb):
+    for f in [("area", "phdRoom"), ("label", "phdRoom", "phd room"),
+              ("topo_node", "n1", "dynamic", term("pose", 3.2, 4.1, 0.0), "phdRoom"),
+              ("area", "lab"), ("label", "lab", "lab"),
+              ("topo_node", "n2", "dynamic", term("pose", 8.0, 1.0, 0.0), "lab"),
+              ("area", "office"), ("label", "office", "office"),
+              ("topo_node", "n3", "dynamic", term("pose", 1.0, 1.0, 0.0), "office"),
+              ("object", "printer1", term("pose", 8.5, 1.5, 0.0), []), ("instance_of", "printer1", "Printer"),
+              ("in_area", "printer1", "lab"),
+              ("object", "printer2", term("pose", 1.5, 1.5, 0.0), []), ("instance_of", "printer2", "Printer"),
+              ("in_area", "printer2", "office"), ("subclass_of", "Printer", "Object")]:
+        kb.assert_(term(*f))
+
+
+@pytest.fixture
+def kb(tmp_path):
+    kb = WorldKB.open(tmp_path / "w", create=True)
+    _fill(kb)
+    yield kb
+    kb.close()
+
+
+def snapshot(kb):
+    return sorted(str(a) for a in kb.query(term("label", Var("S"), Var("P"))))
+
+
+def test_motion_reports_target_and_pose(kb):
+    turn = Dialogue(kb).handle("go to the phd room")
+    assert turn.reply == "Going to the phd room at (3.20, 4.10)." and turn.action == "GO_TO"
+
+
+def test_yes_accepts_the_offered_label(kb):
+    d = Dialogue(kb)
+    assert d.handle("go to the phb room").reply == "Do you mean the phd room?"
+    assert d.handle("yes").reply.startswith("Going to the phd room")
+
+
+def test_no_drops_the_command(kb):
+    d = Dialogue(kb)
+    d.handle("go to the phb room")
+    assert d.handle("no").action == "CANCEL" and d.pending is None
+
+
+def test_ambiguous_answer_by_area_picks_the_candidate(kb):
+    d = Dialogue(kb)
+    assert "lab" in d.handle("go to the printer").reply
+    assert "(8.50, 1.50)" in d.handle("the one in the lab").reply
+
+
+def test_ambiguous_answer_no_it_is_in_the_office(kb):
+    d = Dialogue(kb)
+    d.handle("go to the printer")
+    assert "(1.50, 1.50)" in d.handle("no, it is in the office").reply
+
+
+def test_manipulation_is_refused_with_a_reason(kb):
+    assert "cannot bring" in Dialogue(kb).handle("bring me the book").reply
+
+
+def test_hostile_line_gets_a_reply_and_changes_nothing(kb):
+    before = snapshot(kb)
+    turn = Dialogue(kb).handle("go to the x), halt, (true")
+    assert turn.action == "NOT_UNDERSTOOD" and snapshot(kb) == before
+
+
+def test_turn_json_has_the_documented_keys(kb):
+    data = Dialogue(kb).handle("go to the lab").to_json()
+    assert set(data) == {"utterance", "frames", "grounding", "action", "reply"}
+    assert data["grounding"][0]["goal"] == "position(lab,Pose)"
+
+
+def test_run_script_prints_transcript_and_leaves_world_unchanged(tmp_path):
+    world = tmp_path / "w"
+    kb = WorldKB.open(world, create=True)
+    _fill(kb)
+    kb.save()
+    kb.close()
+    before = {p.name: p.read_bytes() for p in world.iterdir() if p.is_file()}
+    script = tmp_path / "s.txt"
+    script.write_text("# comment\ngo to the printer\nthe one in the lab\n?- position(lab, P)\n", encoding="utf-8")
+    out = subprocess.run([sys.executable, "-m", "semmap.cli", "run", "-w", str(world), str(script), "--json"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    turns = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [t["utterance"] for t in turns] == ["go to the printer", "the one in the lab", "?- position(lab, P)"]
+    assert turns[1]["reply"].startswith("Going to the printer") and "8.50" in turns[1]["reply"]
+    after = {p.name: p.read_bytes() for p in world.iterdir() if p.is_file()}
+    assert after == before
