@@ -123,12 +123,15 @@ isa(Name, Class) :-
     member(Class, Chain).
 
 % class_chain(+M, +Name, -Classes): the classes above Name, nearest first:
-% breadth-first over instance_of/2, then subclass_of/2, parents in the order
-% of their facts, each class once.
+% breadth-first from Name's instance_of/2 classes (in the order of their
+% facts), then up subclass_of/2, each class's parents in standard order of
+% their names (so ties between parents do not depend on clause order), each
+% class once.  ontology/taxonomy.py resolves with the same rule.
 class_chain(M, Name, Chain) :-
     findall(C, M:instance_of(Name, C), Direct0),
     (   Direct0 == []
-    ->  findall(S, M:subclass_of(Name, S), Direct)
+    ->  findall(S, M:subclass_of(Name, S), Direct1),
+        sort(Direct1, Direct)
     ;   Direct = Direct0
     ),
     subclass_bfs(Direct, M, [Name], Chain).
@@ -138,7 +141,8 @@ subclass_bfs([C|Queue], M, Seen, Chain) :-
     (   memberchk(C, Seen)
     ->  subclass_bfs(Queue, M, Seen, Chain)
     ;   Chain = [C|Rest],
-        findall(S, M:subclass_of(C, S), Supers),
+        findall(S, M:subclass_of(C, S), Supers0),
+        sort(Supers0, Supers),
         append(Queue, Supers, Queue1),
         subclass_bfs(Queue1, M, [C|Seen], Rest)
     ).
@@ -147,7 +151,7 @@ subclass_bfs([C|Queue], M, Seen, Chain) :-
 %
 %  The value of Key for Name: the instance's own value (from its object/3
 %  property list) when it has one, otherwise the values of the nearest class
-%  (breadth-first, see isa/2) that has one.  The world may contradict the
+%  (breadth-first, parents in name order, see isa/2) that has one.  The world may contradict the
 %  domain: an own value always wins, silently.  With Key unbound, enumerates
 %  every key once, own keys first.  Name may also be a class.
 property(Name, Key, Value) :-

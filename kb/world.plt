@@ -54,7 +54,7 @@ test(unknown_name_has_no_position, [setup(setup), fail]) :-
     user:position(printer2, _).
 test(isa_is_transitive, [setup(setup), true(Cs == ['Printer', 'Device', 'Artifact'])]) :-
     findall(C, user:isa(printer1, C), Cs).
-test(isa_multiple_parents_breadth_first, [setup(setup), true(Cs == ['EmergencyDoor', 'Door', 'Passage', 'Artifact'])]) :-
+test(isa_multiple_parents_breadth_first, [setup(setup), true(Cs == ['EmergencyDoor', 'Door', 'Artifact', 'Passage'])]) :-
     findall(C, user:isa(door1, C), Cs).
 test(isa_of_a_class, [setup(setup), true(Cs == ['Device', 'Artifact'])]) :-
     findall(C, user:isa('Printer', C), Cs).

@@ -25,6 +25,7 @@ import numpy as np
 
 from mapping.build import SemanticMap, Update, build_world_map, terminal_progress
 from mapping.cellmap import cell_map_json
+from kb.terms import Var, term
 from mapping.facts import apply_update, store_world_map
 from mapping.occupancy import MapError, load_map, save_map
 from mapping.planning import plan_route
@@ -88,11 +89,35 @@ def write_world_map(kb, sm: SemanticMap, tags_text: str | None = None) -> int:
     staging = Path(tempfile.mkdtemp(prefix=".build-", dir=str(world)))
     try:
         _stage(sm, tags_text if tags_text is not None else dump_tags(sm.tags), staging)
-        n = store_world_map(kb, sm)
+        with kb.transaction():
+            n = store_world_map(kb, sm)
+            n += _type_areas(kb, world, sm)
         kb.save()
         _publish(staging, world, ARTEFACTS)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+    return n
+
+
+def _type_areas(kb, world: Path, sm: SemanticMap) -> int:
+    """``instance_of(Area, Class)`` for each area whose label (or name) names an ontology
+    class ("phd room" -> PhdRoom, "lab" -> Laboratory), so areas take part in isa/2,
+    property/3 and SPARQL like objects do.  Areas no class names stay untyped."""
+    if not (world / "domain.owl").exists():
+        return 0
+    try:
+        from ontology.taxonomy import load_world_taxonomy
+    except ImportError:
+        return 0
+    tax = load_world_taxonomy(world)
+    n = 0
+    for area in sm.tags.areas:
+        label = getattr(area, "label", None)
+        cls = (tax.resolve_class(label) if label else None) or tax.resolve_class(area.name)
+        kb.retract_all(term("instance_of", area.name, Var("_")))
+        if cls:
+            kb.assert_(term("instance_of", area.name, cls))
+            n += 1
     return n
 
 
