@@ -102,11 +102,12 @@ class Engine:
         self._discard_frame = _bind(lib, "PL_discard_foreign_frame", None, u)
         self._thread_self = _bind(lib, "PL_thread_self", c_int)
         self._thread_attach = _bind(lib, "PL_thread_attach_engine", c_int, c_void_p)
+        self._thread_destroy = _bind(lib, "PL_thread_destroy_engine", c_int)
         self._atoms: dict[str, int] = {}
         self._atom_text: dict[int, str] = {}
         self._functors: dict[tuple[str, int], int] = {}
         self._modules: dict[str, int] = {}
-        self._preds: dict[tuple[int, int], int] = {}
+        self._preds: dict[tuple[int, str, int], int] = {}
         self._len = c_size_t()
         self._chars = c_char_p()
         self._atom_ref = c_size_t()
@@ -145,11 +146,10 @@ class Engine:
         return m
 
     def predicate(self, module: int, name: str, arity: int) -> int:
-        f = self.functor(name, arity)
-        key = (module, f)
+        key = (module, name, arity)
         p = self._preds.get(key)
         if p is None:
-            p = self._pred(f, module)
+            p = self._pred(self.functor(name, arity), module)
             self._preds[key] = p
         return p
 
@@ -158,8 +158,12 @@ class Engine:
         # Remembered in a thread-local (which dies with its thread), never by
         # thread ident: Python reuses idents, and a Prolog engine dies with
         # its thread.
-        if self._thread_self() == -1 and self._thread_attach(None) < 0:
-            raise KBError("could not attach a Prolog engine to this thread")
+        if self._thread_self() == -1:
+            if self._thread_attach(None) < 0:
+                raise KBError("could not attach a Prolog engine to this thread")
+            # Dropped with the thread's locals as the thread ends, in that thread:
+            # its Prolog engine goes with it.
+            self._local.guard = _EngineGuard(self._thread_destroy)
         self._local.attached = True
 
     # -- Python -> Prolog ---------------------------------------------------
@@ -296,19 +300,33 @@ class Engine:
     def _prepare(self, module: str, goal: Any, variables: dict[str, int]) -> tuple[int, int, int]:
         """Build ``goal``'s arguments; (module handle, predicate, first argument)."""
         mod = self._modules.get(module) or self.module(module)
-        if type(goal) is Compound and (goal.functor, len(goal.args)) not in _CONTROL:
-            n = len(goal.args)
+        if type(goal) is Compound:
+            args = goal.args
+            n = len(args)
+            pred = self._preds.get((mod, goal.functor, n))
+            if pred is None:
+                if (goal.functor, n) in _CONTROL:
+                    return self._prepare_call(mod, goal, variables)
+                pred = self.predicate(mod, goal.functor, n)
             a0 = self._new_term_refs(n)
-            for i, arg in enumerate(goal.args):
-                if type(arg) is Var and arg.name not in variables and arg.name != "_":
+            atoms = self._atoms
+            for i, arg in enumerate(args):
+                kind = type(arg)
+                if kind is str:  # the common case, inlined: an atom
+                    a = atoms.get(arg)
+                    self._put_atom(a0 + i, a if a is not None else self.atom(arg))
+                elif kind is Var and arg.name not in variables and arg.name != "_":
                     variables[arg.name] = a0 + i  # a fresh term ref is a fresh variable
                 else:
                     self.put(a0 + i, arg, variables)
-            return mod, self.predicate(mod, goal.functor, n), a0
+            return mod, pred, a0
+        return self._prepare_call(mod, goal, variables)
+
+    def _prepare_call(self, mod: int, goal: Any, variables: dict[str, int]) -> tuple[int, int, int]:
         if isinstance(goal, (Compound, str)):
             a0 = self._new_term_refs(1)
             self.put(a0, goal, variables)
-            return mod, self.predicate(mod, "call", 1), a0
+            return mod, self._pred(self.functor("call", 1), mod), a0
         raise KBError(f"a goal must be an atom or a compound term, got {goal!r}")
 
     def _read(self, variables: dict[str, int], reader: Any) -> Any:
@@ -404,6 +422,18 @@ class Engine:
         finally:
             self._cut_query(qid)
         return PrologException(message.replace("'$c_call_prolog'/0: ", ""), term_text)
+
+
+class _EngineGuard:
+    """Destroys the Prolog engine of a Python thread when the thread ends."""
+
+    def __init__(self, destroy: Any):
+        self._destroy = destroy
+        self._owner = threading.get_ident()
+
+    def __del__(self) -> None:
+        if threading.get_ident() == self._owner:
+            self._destroy()
 
 
 def get_engine() -> Engine:
