@@ -1,0 +1,194 @@
+"""Benchmark of the place pipeline of paper 001 on SYNTHETIC frames (perception/placesynth.py).
+
+Uses the real floor plan Freiburg52_scan (../shared/data/rooms, 10 true rooms)
+with synthetic, category-textured frames.  Prints:
+
+1. 10-fold cross-validated place classification accuracy, Neural Gas vs
+   k-means vocabulary (paper 001: 96.62 % on COLD; ours is synthetic);
+   plus accuracy on a second tour under new lighting (same building);
+2. place recognition frames/s on 640x480 frames (SIFT on the frame scaled to
+   320 px, the default) against the baseline of SIFT on the full frame;
+3. ANG build time for a 10,000-frame trajectory (precomputed histograms and
+   margins), against the baseline of the TM alone;
+4. ANG checks: edges only between physically adjacent rooms, same-label
+   rooms split (no place spans two rooms), places per room;
+5. route query time, against the baseline of the place-level Dijkstra alone;
+6. localisation accuracy (summed L2 as in the paper vs mean L2).
+
+Ends with one JSON line of all figures.  Run: .venv/bin/python bench/places.py
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
+from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, VocabularyMethod  # noqa: E402
+from perception.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
+
+ROOMS = ROOT.parent / "shared" / "data" / "rooms"
+SIZE = (320, 240)  # frames for training / CV / the graph (speed on a busy 2-core machine)
+
+
+def main() -> None:
+    out: dict = {"synthetic": True, "map": "Freiburg52_scan", "frame_size_cv": f"{SIZE[0]}x{SIZE[1]}"}
+    plan = floor_plan_from_images(ROOMS / "Freiburg52_scan.png", ROOMS / "Freiburg52_scan_gt_segmentation.png", seed=1)
+    print(f"map Freiburg52_scan: {len(plan.room_ids)} rooms, categories {sorted(set(plan.categories.values()))} (SYNTHETIC frames)")
+
+    # 1. cross-validated classification --------------------------------------------------
+    train = plan_tour(plan, step=0.4, seed=1)
+    render = SceneRenderer(plan, SIZE, seed=1)
+    ext = SiftExtractor()
+    t0 = time.perf_counter()
+    desc = [ext(render.render(p, r, i)) for i, (p, r) in enumerate(zip(train.poses, train.rooms))]
+    labels = np.array([plan.categories[int(r)] for r in train.rooms])
+    print(f"{len(desc)} training frames, SIFT {1000 * (time.perf_counter() - t0) / len(desc):.1f} ms/frame")
+    from sklearn.model_selection import StratifiedKFold
+
+    models = {}
+    for method in (VocabularyMethod.KMEANS, VocabularyMethod.NEURAL_GAS):
+        t0 = time.perf_counter()
+        voc = PlaceModel.learn_vocabulary(desc, 100, method, max_samples=15000)
+        tv = time.perf_counter() - t0
+        H = np.stack([voc.histogram(d) for d in desc])
+        accs = []
+        for tr, te in StratifiedKFold(10, shuffle=True, random_state=0).split(H, labels):
+            clf = PlaceClassifier(C=100).fit(H[tr], labels[tr])
+            accs.append(np.mean(np.array(clf.predict(H[te])) == labels[te]))
+        key = method.value.replace("-", "_")
+        out[f"cv_accuracy_{key}"] = round(100 * float(np.mean(accs)), 2)
+        out[f"cv_std_{key}"] = round(100 * float(np.std(accs)), 2)
+        out[f"vocabulary_seconds_{key}"] = round(tv, 2)
+        print(f"10-fold CV accuracy, {method.value:10s} vocabulary: {100 * np.mean(accs):.2f} % +- {100 * np.std(accs):.2f} (vocabulary {tv:.1f} s)")
+        models[method] = PlaceModel(voc, PlaceClassifier(C=100).fit(H, labels), ext, method)
+    print(f"  ratio neural-gas / k-means accuracy: {out['cv_accuracy_neural_gas'] / out['cv_accuracy_kmeans']:.3f}  (paper 001 on COLD: 96.62 %)")
+    model = models[VocabularyMethod.NEURAL_GAS]
+
+    # 2. recognition speed on 640x480 ----------------------------------------------------
+    big = SceneRenderer(plan, (640, 480), seed=4)
+    frames = [big.render(train.poses[i], train.rooms[i], i) for i in range(0, 40)]
+    t0 = time.perf_counter()
+    for f in frames:
+        model.recognise(f)
+    fps = len(frames) / (time.perf_counter() - t0)
+    full = PlaceModel(model.vocabulary, model.classifier, SiftExtractor(max_side=0), model.method)
+    t0 = time.perf_counter()
+    for f in frames[:15]:
+        full.recognise(f)
+    fps_full = 15 / (time.perf_counter() - t0)
+    out.update(recognition_fps_640x480=round(fps, 1), recognition_fps_640x480_full_res_sift=round(fps_full, 1))
+    print(f"place recognition on 640x480: {fps:.1f} frames/s (goal >= 10); baseline SIFT at full resolution {fps_full:.1f} frames/s; ratio {fps / fps_full:.2f}")
+
+    # 3./4. the place graph -------------------------------------------------------------
+    step = 0.2
+    tour = plan_tour(plan, step=step, seed=0)
+    test_render = SceneRenderer(plan, SIZE, seed=2)
+    recs = [model.recognise(test_render.render(p, r, i)) for i, (p, r) in enumerate(zip(tour.poses, tour.rooms))]
+    truth = np.array([plan.categories[int(r)] for r in tour.rooms])
+    out["new_tour_frame_accuracy"] = round(100 * float(np.mean([r.label == t for r, t in zip(recs, truth)])), 2)
+    print(f"frame accuracy on a new tour of the same building (new lighting): {out['new_tour_frame_accuracy']:.2f} %")
+    Hs = np.stack([r.histogram for r in recs])
+    Ms = np.stack([r.margins for r in recs])
+    # The graph checks: every recognised frame of the tour, in order.
+    b = PlaceGraphBuilder(model.classes, PlaceGraphParams())
+    b.add_many(tour.poses, Hs, Ms)
+    b.flush()
+    ang = b.ang()
+    # Timing: a 10,000-frame trajectory, the same route at 0.04 m, each frame with the precomputed
+    # observation of the nearest recognised frame along it plus a little histogram noise.
+    long = plan_tour(plan, step=0.04, seed=0)
+    s_long = np.arange(len(long)) * 0.04
+    nearest = np.clip(np.round(s_long / step).astype(int), 0, len(Hs) - 1)
+    rng = np.random.default_rng(0)
+    H_long = np.abs(Hs[nearest] + rng.normal(0, 0.003, (len(long), Hs.shape[1])))
+    M_long = Ms[nearest]
+    n_long = min(len(long), 10_000)
+    t0 = time.perf_counter()
+    b_long = PlaceGraphBuilder(model.classes, PlaceGraphParams())
+    b_long.add_many(long.poses[:n_long], H_long[:n_long], M_long[:n_long])
+    b_long.flush()
+    b_long.ang()
+    t_build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    tm = TopologicalMap(1.0)
+    for x, y, _ in long.poses[:n_long]:
+        tm.update(x, y, "x")
+    t_tm = time.perf_counter() - t0
+    out.update(ang_frames=n_long, ang_build_seconds=round(t_build, 3), tm_only_seconds=round(t_tm, 3), graph_tour_frames=len(tour), lstm_vertices=len(b.vertices), places=len(ang.places))
+    print(f"ANG build for {n_long} frames: {t_build:.2f} s (goal <= 5 s); baseline TM alone {t_tm:.3f} s; ratio {t_build / max(t_tm, 1e-9):.1f}")
+    print(f"graph of the {len(tour)}-frame tour (every frame recognised): {len(b.topological_map)} TM vertices, {len(b.vertices)} LSTM vertices, {len(ang.places)} places, T_ed = {ang.t_ed:.2f} m")
+
+    adjacent = room_adjacency(plan)
+    room_of = {}
+    spans = 0
+    for p in ang.places:
+        rooms = [plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]
+        vals, counts = np.unique(rooms, return_counts=True)
+        room_of[p.name] = int(vals[np.argmax(counts)])
+        spans += len(vals) > 1
+    bad_edges = [(a, c) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent]
+    per_room = {r: sum(1 for v in room_of.values() if v == r) for r in plan.room_ids}
+    found = sum(1 for r in plan.room_ids if per_room[r] >= 1)
+    same_label_rooms = [r for r in plan.room_ids if list(plan.categories.values()).count(plan.categories[r]) > 1]
+    # Same-label rooms split correctly: each has a place of its own label, and no place of that label spans two of them.
+    own = {r: [n for n, v in room_of.items() if v == r and ang.place(n).label == plan.categories[r]] for r in same_label_rooms}
+    split_ok = all(own[r] for r in same_label_rooms) and len({n for r in same_label_rooms for n in own[r]}) == sum(len(own[r]) for r in same_label_rooms)
+    out.update(ang_edges=len(ang.transitions), ang_edges_between_non_adjacent_rooms=len(bad_edges), places_spanning_two_rooms=spans,
+               rooms_found=found, rooms_total=len(plan.room_ids), rooms_split_into_several_places=sum(1 for v in per_room.values() if v > 1),
+               same_label_rooms_split_correctly=bool(split_ok))
+    print(f"ANG check: {len(bad_edges)} of {len(ang.transitions)} edges join rooms that are not physically adjacent {bad_edges if bad_edges else ''}")
+    print(f"ANG check: {found}/{len(plan.room_ids)} rooms found, {spans} places span two rooms, {out['rooms_split_into_several_places']} rooms split into several places")
+    print(f"ANG check: same-label rooms {sorted(plan.categories[r] + str(r) for r in same_label_rooms)} each their own place: {split_ok}")
+    for p in ang.places:
+        print(f"  {p.name:14s} room {room_of[p.name]:2d} ({plan.categories[room_of[p.name]]}), {len(p.vertices)} vertices")
+
+    # 5. route queries ---------------------------------------------------------------------
+    names = [p.name for p in ang.places]
+    pairs = [(a, c) for a in names for c in names if a != c]
+    ok = []
+    t0 = time.perf_counter()
+    for a, c in pairs:
+        try:
+            ok.append(ang.route(a, c))
+        except Exception:
+            pass
+    t_route = (time.perf_counter() - t0) / len(pairs)
+    t0 = time.perf_counter()
+    for a, c in pairs:
+        try:
+            nx.dijkstra_path(ang._nav, a, c, weight="weight")
+        except nx.NetworkXNoPath:
+            pass
+    t_dij = (time.perf_counter() - t0) / len(pairs)
+    out.update(route_ms=round(1000 * t_route, 3), route_dijkstra_only_ms=round(1000 * t_dij, 3), routes_found=len(ok), route_pairs=len(pairs))
+    print(f"route query: {1000 * t_route:.2f} ms (goal <= 5 ms) over {len(pairs)} pairs ({len(ok)} connected); baseline place-level Dijkstra alone {1000 * t_dij:.3f} ms; ratio {t_route / max(t_dij, 1e-12):.1f}")
+
+    # 6. localisation ------------------------------------------------------------------------
+    probe = SceneRenderer(plan, SIZE, seed=9)
+    idx = range(0, len(tour), 3)
+    hits = {"sum": 0, "mean": 0}
+    n = 0
+    for i in idx:
+        rec = model.recognise(probe.render(tour.poses[i], tour.rooms[i], 10_000 + i))
+        n += 1
+        for agg in hits:
+            try:
+                hits[agg] += room_of[ang.localise(rec.histogram, rec.margins, model.classes, agg).name] == int(tour.rooms[i])
+            except Exception:
+                pass
+    out.update(localisation_accuracy_sum=round(100 * hits["sum"] / n, 2), localisation_accuracy_mean=round(100 * hits["mean"] / n, 2))
+    print(f"localisation (right room) over {n} new frames: summed L2 (paper) {100 * hits['sum'] / n:.1f} %, baseline mean L2 {100 * hits['mean'] / n:.1f} %")
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,689 @@
+"""The place graph of paper 001 (sections 3.2 to 4.3): TM, LSTM, TAM, ANG, go-to.
+
+Frames arrive in order, each with the robot pose, its appearance histogram and
+the SVM margins (see :mod:`perception.places`).  :class:`PlaceGraphBuilder`
+keeps, as the robot moves:
+
+* the **topological map** (TM): a vertex whenever the robot is farther than
+  ``T_delta`` = 1 m from every vertex, linked to the last one, labelled with
+  the place label of that frame;
+* the **labeled sparse topological map** (LSTM): a frame becomes a vertex only
+  if both criteria hold: (1) its histogram is farther than ``T_LSTM`` (L2)
+  from the histogram of every vertex, and (2) the majority vote of the SVM
+  labels over the ``w`` frames around it (t - w/2 .. t + w/2) endorses the
+  frame's own label.  Frames are processed w/2 frames late so the window is
+  whole;
+* the **temporal adjacency matrix** (TAM): each frame is associated with an
+  LSTM vertex (the new one, or the one of least histogram distance among the
+  vertices near the robot, preferring those of the frame's voted label), and
+  ``T[v(t-1), v(t)]`` counts the transition (first-order Markov model).  It
+  grows by a row and a column with each vertex.
+
+:meth:`PlaceGraphBuilder.ang` recalls the **augmented navigation graph** at
+any moment: LSTM vertices are grouped by label; each group is split into
+places by the minimal spanning tree of the vertex coordinates, cutting every
+edge longer than the adaptive threshold ``T_ed`` (the upper outlier fence,
+Q3 + k IQR, of the distribution of MST edge lengths, never below
+``min_split``); places are named ``label1``, ``label2``, ... in the order they
+were first seen; the edge weight between places i and j is eq. (4),
+``e_ij = sum_{a in i, b in j} T(a, b) / sum T``, and zero-weight edges are
+dropped.  :meth:`AugmentedNavigationGraph.route` plans a go-to (Dijkstra on
+1/e_ij, then the path through the MST of the chosen places' LSTM vertices);
+:meth:`AugmentedNavigationGraph.localise` finds the place of a frame (its SVM
+label, then the same-label place of least summed L2 distance).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import networkx as nx
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
+from scipy.spatial import Delaunay, QhullError
+
+from perception.places import PlaceError
+
+__all__ = [
+    "PlaceGraphParams",
+    "TopologicalMap",
+    "LstmVertex",
+    "Place",
+    "Route",
+    "PlaceGraphBuilder",
+    "AugmentedNavigationGraph",
+    "place_phrase",
+]
+
+_STATE_FORMAT = "semmap-placegraph-1"
+
+
+@dataclass(frozen=True)
+class PlaceGraphParams:
+    """The thresholds of paper 001.
+
+    Attributes:
+        t_delta: metres between topological-map vertices (paper: 1 m).
+        t_lstm: L2 histogram distance above which a frame is new to the LSTM.
+        window: w, the frames in the label majority vote (odd; the frame itself
+            and w/2 either side).
+        assoc_radius: metres around the robot within which a frame looks for
+            the LSTM vertex it belongs to (all vertices when none is that close).
+        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed.
+        min_split: T_ed is never below this (metres): vertices closer than it
+            always stay in one place.
+    """
+
+    t_delta: float = 1.0
+    t_lstm: float = 0.15
+    window: int = 9
+    assoc_radius: float = 2.5
+    fence_k: float = 1.5
+    min_split: float = 2.5
+
+    def __post_init__(self) -> None:
+        for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
+            if not getattr(self, name) > 0:
+                raise PlaceError(f"place graph: {name} must be > 0, got {getattr(self, name)}")
+        if self.window < 1 or self.window % 2 == 0:
+            raise PlaceError(f"place graph: the vote window w must be an odd number >= 1, got {self.window}")
+        if self.fence_k < 0:
+            raise PlaceError(f"place graph: fence_k must be >= 0, got {self.fence_k}")
+
+
+@dataclass(frozen=True)
+class LstmVertex:
+    """A vertex of the labeled sparse topological map.
+
+    Attributes:
+        index: position in the LSTM (0, 1, ...), also the TAM row.
+        x, y: where the robot was (metres, map frame).
+        label: the place label the window vote endorsed.
+        frame: the index of the frame that created it.
+    """
+
+    index: int
+    x: float
+    y: float
+    label: str
+    frame: int
+
+
+@dataclass(frozen=True)
+class Place:
+    """A vertex of the ANG: LSTM vertices of one label that belong together.
+
+    Attributes:
+        name: ``label`` + a number, in the order places of that label were first seen (``office1``).
+        label: the place category.
+        vertices: the LSTM vertex indices, ascending (the first is where the place was first seen).
+    """
+
+    name: str
+    label: str
+    vertices: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Route:
+    """A go-to plan.
+
+    Attributes:
+        places: the ANG places to pass through, from the start to the goal.
+        vertices: the LSTM vertices of the physical route, in driving order.
+        poses: (x, y) of those vertices.
+        length: metres along the route.
+        cost: the Dijkstra cost, sum of 1/e_ij over the places' edges.
+    """
+
+    places: tuple[str, ...]
+    vertices: tuple[int, ...]
+    poses: tuple[tuple[float, float], ...]
+    length: float
+    cost: float
+
+
+class TopologicalMap:
+    """A vertex whenever the robot is farther than ``t_delta`` from all vertices.
+
+    Each vertex keeps its pose and label; an edge joins it to the vertex
+    created before it.  A grid of ``t_delta`` cells finds the near vertices,
+    so adding a pose costs the same however large the map grows.
+    """
+
+    def __init__(self, t_delta: float = 1.0):
+        self.t_delta = float(t_delta)
+        self.poses: list[tuple[float, float]] = []
+        self.labels: list[str] = []
+        self.edges: list[tuple[int, int]] = []
+        self._grid: dict[tuple[int, int], list[int]] = {}
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def update(self, x: float, y: float, label: str) -> int | None:
+        """Add a vertex at (x, y) if every vertex is farther than ``t_delta``; its index, or None."""
+        cx, cy = int(math.floor(x / self.t_delta)), int(math.floor(y / self.t_delta))
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for i in self._grid.get((cx + dx, cy + dy), ()):
+                    px, py = self.poses[i]
+                    if (px - x) ** 2 + (py - y) ** 2 <= self.t_delta**2:
+                        return None
+        i = len(self.poses)
+        self.poses.append((float(x), float(y)))
+        self.labels.append(label)
+        if i:
+            self.edges.append((i - 1, i))
+        self._grid.setdefault((cx, cy), []).append(i)
+        return i
+
+
+class PlaceGraphBuilder:
+    """Builds the TM, LSTM and TAM frame by frame; recalls the ANG at any moment.
+
+    Args:
+        classes: the place categories, in the order of the margins given to :meth:`add`.
+        params: the thresholds.
+
+    Examples:
+        >>> import numpy as np
+        >>> b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1))
+        >>> b.add((0.0, 0.0, 0.0), np.array([1.0, 0.0]), np.array([1.0, -1.0]))
+        >>> b.add((3.0, 0.0, 0.0), np.array([0.0, 1.0]), np.array([-1.0, 1.0]))
+        >>> [p.name for p in b.ang().places]
+        ['corridor1', 'office1']
+    """
+
+    def __init__(self, classes: Sequence[str], params: PlaceGraphParams | None = None):
+        if len(classes) < 1 or len(set(classes)) != len(classes):
+            raise PlaceError(f"place graph: classes must be distinct names, got {list(classes)}")
+        self.classes = tuple(classes)
+        self.params = params or PlaceGraphParams()
+        self.topological_map = TopologicalMap(self.params.t_delta)
+        self.vertices: list[LstmVertex] = []
+        self._hist = np.zeros((0, 0))
+        self._xy = np.zeros((0, 2))
+        self._tam = np.zeros((0, 0))
+        self._n_vertices = 0
+        self._buffer: deque = deque()  # (frame, pose, hist, margins, own label index)
+        self._frames_in = 0
+        self._frames_done = 0
+        self._previous: int | None = None
+        self.associations: list[int] = []  # LSTM vertex of each processed frame (-1: none yet)
+        self.frame_labels: list[str] = []  # voted label of each processed frame
+
+    # ------------------------------------------------------------------ input
+
+    def add(self, pose: Sequence[float], histogram: np.ndarray, margins: np.ndarray) -> None:
+        """Feed the next frame: robot pose (x, y, theta), its histogram and SVM margins.
+
+        Raises:
+            PlaceError: the margins do not have one value per class, or the
+                histogram's size changed.
+        """
+        h = np.asarray(histogram, np.float64).ravel()
+        m = np.asarray(margins, np.float64).ravel()
+        if m.shape[0] != len(self.classes):
+            raise PlaceError(f"frame {self._frames_in}: {m.shape[0]} margins for {len(self.classes)} classes")
+        if self._hist.shape[1] and h.shape[0] != self._hist.shape[1]:
+            raise PlaceError(f"frame {self._frames_in}: histogram has {h.shape[0]} bins, earlier frames {self._hist.shape[1]}")
+        if self._hist.shape[1] == 0:
+            self._hist = np.zeros((16, h.shape[0]))
+        self._buffer.append((self._frames_in, (float(pose[0]), float(pose[1])), h, m, int(np.argmax(m))))
+        self._frames_in += 1
+        half = self.params.window // 2
+        # Frame t is processed once frames up to t + w/2 have arrived.
+        while len(self._buffer) > half and self._frames_done + half < self._frames_in:
+            self._process(self._frames_done)
+
+    def add_many(self, poses: np.ndarray, histograms: np.ndarray, margins: np.ndarray) -> None:
+        """Feed many frames at once (same as calling :meth:`add` for each)."""
+        if not len(poses) == len(histograms) == len(margins):
+            raise PlaceError(f"{len(poses)} poses, {len(histograms)} histograms and {len(margins)} margin rows: they must match")
+        for p, h, m in zip(poses, histograms, margins):
+            self.add(p, h, m)
+
+    def flush(self) -> None:
+        """Process the frames still waiting for their window (at the end of a trajectory)."""
+        while self._frames_done < self._frames_in:
+            self._process(self._frames_done)
+
+    @property
+    def frames_processed(self) -> int:
+        """How many frames are in the maps so far."""
+        return self._frames_done
+
+    @property
+    def tam(self) -> np.ndarray:
+        """The temporal adjacency matrix T (|V_LSTM| x |V_LSTM|) of transition counts."""
+        n = self._n_vertices
+        return self._tam[:n, :n].copy()
+
+    @property
+    def histograms(self) -> np.ndarray:
+        """The LSTM vertices' histograms (|V_LSTM|, N_Q)."""
+        return self._hist[: self._n_vertices].copy()
+
+    # ------------------------------------------------------------------ processing
+
+    def _process(self, t: int) -> None:
+        p = self.params
+        half = p.window // 2
+        # Frames of the window still held: the buffer holds frames >= t - half.
+        window = [item for item in self._buffer if t - half <= item[0] <= t + half]
+        item = next(it for it in window if it[0] == t)
+        _, (x, y), h, m, own = item
+        votes = np.zeros(len(self.classes))
+        strength = np.zeros(len(self.classes))
+        for _, _, _, mm, lab in window:
+            votes[lab] += 1
+            strength[lab] += mm[lab]
+        best = votes.max()
+        tied = np.flatnonzero(votes == best)
+        voted = int(tied[np.argmax(strength[tied])])
+        label = self.classes[voted]
+
+        self.topological_map.update(x, y, label)
+
+        n = self._n_vertices
+        d2 = None
+        if n:
+            diff = self._hist[:n] - h
+            d2 = np.einsum("ij,ij->i", diff, diff)
+        new_vertex = (n == 0 or d2.min() > p.t_lstm**2) and own == voted
+        if new_vertex:
+            v = self._append_vertex(x, y, h, label, t)
+        elif n:
+            v = self._associate(x, y, d2, label)
+        else:
+            v = -1
+        if self._previous is not None and self._previous >= 0 and v >= 0:
+            self._tam[self._previous, v] += 1.0
+        self._previous = v
+        self.associations.append(v)
+        self.frame_labels.append(label)
+        self._frames_done += 1
+        while self._buffer and self._buffer[0][0] < self._frames_done - half:
+            self._buffer.popleft()
+
+    def _append_vertex(self, x: float, y: float, h: np.ndarray, label: str, frame: int) -> int:
+        n = self._n_vertices
+        if self._hist.shape[1] == 0:
+            self._hist = np.zeros((16, len(h)))
+        if n == self._hist.shape[0]:
+            self._hist = np.vstack([self._hist, np.zeros_like(self._hist)])
+        if n >= self._xy.shape[0]:
+            self._xy = np.vstack([self._xy, np.zeros((max(16, n), 2))])
+        if n >= self._tam.shape[0]:
+            size = max(16, 2 * n)
+            grown = np.zeros((size, size))
+            grown[:n, :n] = self._tam[:n, :n]
+            self._tam = grown
+        self._hist[n] = h
+        self._xy[n] = (x, y)
+        self.vertices.append(LstmVertex(n, float(x), float(y), label, frame))
+        self._n_vertices = n + 1
+        return n
+
+    def _associate(self, x: float, y: float, d2: np.ndarray, label: str) -> int:
+        n = self._n_vertices
+        r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
+        near = np.flatnonzero(r2 <= self.params.assoc_radius**2)
+        if near.size == 0:
+            near = np.arange(n)  # nothing close: the robot is where only appearance can tell
+        same = [i for i in near if self.vertices[i].label == label]
+        pool = np.asarray(same) if same else near
+        return int(pool[np.argmin(d2[pool])])
+
+    # ------------------------------------------------------------------ output
+
+    def ang(self) -> "AugmentedNavigationGraph":
+        """The augmented navigation graph of the trajectory so far (frames still in the window wait)."""
+        return AugmentedNavigationGraph.build(self.vertices, self.histograms, self.tam, self.params)
+
+    # ------------------------------------------------------------------ persistence
+
+    def save(self, path: str | Path) -> Path:
+        """Write the TM, LSTM and TAM as one ``.npz`` of arrays (call :meth:`flush` first to include every frame)."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        n = self._n_vertices
+        tm = self.topological_map
+        np.savez_compressed(
+            tmp,
+            format=np.asarray(_STATE_FORMAT),
+            classes=np.asarray(self.classes, dtype=str),
+            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split]),
+            lstm_xy=self._xy[:n],
+            lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
+            lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
+            lstm_hist=self._hist[:n],
+            tam=self._tam[:n, :n],
+            tm_xy=np.asarray(tm.poses, float).reshape(-1, 2),
+            tm_label=np.asarray([self.classes.index(lab) for lab in tm.labels], np.int64),
+            associations=np.asarray(self.associations, np.int64),
+            frame_labels=np.asarray([self.classes.index(lab) for lab in self.frame_labels], np.int64),
+        )
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "PlaceGraphBuilder":
+        """Read a state written by :meth:`save` (further frames may be added).
+
+        Raises:
+            PlaceError: the file is missing or not a semmap place graph.
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise PlaceError(f"{path}: no such place graph (run `semmap places build` first)")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if "format" not in z or str(z["format"]) != _STATE_FORMAT:
+                    raise PlaceError(f"{path}: not a semmap place graph (format {_STATE_FORMAT!r} expected)")
+                classes = [str(c) for c in z["classes"]]
+                t_delta, t_lstm, window, radius, k, split = (float(v) for v in z["params"])
+                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split))
+                xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
+                for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
+                    b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))
+                n = len(xy)
+                b._tam[:n, :n] = tam
+                for (x, y), lab in zip(z["tm_xy"], z["tm_label"]):
+                    tm = b.topological_map
+                    i = len(tm.poses)
+                    tm.poses.append((float(x), float(y)))
+                    tm.labels.append(classes[int(lab)])
+                    if i:
+                        tm.edges.append((i - 1, i))
+                    tm._grid.setdefault((int(math.floor(x / t_delta)), int(math.floor(y / t_delta))), []).append(i)
+                b.associations = [int(a) for a in z["associations"]]
+                b.frame_labels = [classes[int(a)] for a in z["frame_labels"]]
+                b._frames_in = b._frames_done = len(b.associations)
+                b._previous = b.associations[-1] if b.associations else None
+        except (OSError, ValueError, KeyError, IndexError) as exc:
+            raise PlaceError(f"{path}: unreadable place graph ({exc})") from None
+        return b
+
+
+class AugmentedNavigationGraph:
+    """Places (groups of LSTM vertices) and the transition probabilities between them.
+
+    Build it with :meth:`build` (or :meth:`PlaceGraphBuilder.ang`).
+
+    Attributes:
+        places: the places, in the order they were first seen.
+        transitions: (place A, place B) -> e_AB of eq. (4), only the non-zero ones.
+        t_ed: the MST splitting threshold used (metres).
+        graph: a networkx DiGraph of the places, edge attribute ``p`` = e_AB.
+    """
+
+    def __init__(self, vertices: Sequence[LstmVertex], histograms: np.ndarray, places: Sequence[Place], transitions: dict[tuple[str, str], float], t_ed: float):
+        self.vertices = tuple(vertices)
+        self.histograms = histograms
+        self.places = tuple(places)
+        self.transitions = dict(transitions)
+        self.t_ed = float(t_ed)
+        self._by_name = {p.name: p for p in self.places}
+        self._place_of = np.full(len(self.vertices), -1, np.int64)
+        for i, p in enumerate(self.places):
+            self._place_of[list(p.vertices)] = i
+        self.graph = nx.DiGraph()
+        for p in self.places:
+            self.graph.add_node(p.name, label=p.label)
+        for (a, b), e in self.transitions.items():
+            self.graph.add_edge(a, b, p=e)
+        # Doors work both ways: a transition seen only as B -> A still lets a route go A -> B.
+        self._nav = nx.Graph()
+        self._nav.add_nodes_from(p.name for p in self.places)
+        for (a, b), e in self.transitions.items():
+            w = 1.0 / max(e, self.transitions.get((b, a), 0.0))
+            self._nav.add_edge(a, b, weight=w)
+        self._xy = np.asarray([(v.x, v.y) for v in self.vertices], float).reshape(-1, 2)
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def build(cls, vertices: Sequence[LstmVertex], histograms: np.ndarray, tam: np.ndarray, params: PlaceGraphParams) -> "AugmentedNavigationGraph":
+        """Group the LSTM by label, split each group by its MST, weigh edges by eq. (4)."""
+        n = len(vertices)
+        if tam.shape != (n, n):
+            raise PlaceError(f"TAM is {tam.shape}, expected ({n}, {n}) for {n} LSTM vertices")
+        xy = np.asarray([(v.x, v.y) for v in vertices], float).reshape(-1, 2)
+        labels = [v.label for v in vertices]
+        groups: dict[str, list[int]] = {}
+        for i, lab in enumerate(labels):
+            groups.setdefault(lab, []).append(i)
+        trees = {lab: _mst_edges(xy[idx]) for lab, idx in groups.items()}
+        lengths = np.concatenate([t[2] for t in trees.values() if len(t[2])] or [np.zeros(0)])
+        t_ed = _outlier_fence(lengths, params.fence_k, params.min_split)
+        parts: list[list[int]] = []
+        for lab, idx in groups.items():
+            a, b, w = trees[lab]
+            keep = w <= t_ed
+            for comp in _components(len(idx), a[keep], b[keep]):
+                parts.append(sorted(idx[k] for k in comp))
+        parts.sort(key=lambda p: p[0])
+        count: dict[str, int] = {}
+        places = []
+        for p in parts:
+            lab = labels[p[0]]
+            count[lab] = count.get(lab, 0) + 1
+            places.append(Place(f"{lab}{count[lab]}", lab, tuple(p)))
+        total = float(tam.sum())
+        transitions: dict[tuple[str, str], float] = {}
+        if total > 0:
+            member = np.zeros((len(places), n))
+            for i, p in enumerate(places):
+                member[i, list(p.vertices)] = 1.0
+            flow = member @ tam @ member.T  # eq. (4) numerators for every pair of places
+            for i, pa in enumerate(places):
+                for j, pb in enumerate(places):
+                    if i != j and flow[i, j] > 0:
+                        transitions[(pa.name, pb.name)] = float(flow[i, j] / total)
+        return cls(vertices, histograms, places, transitions, t_ed)
+
+    # ------------------------------------------------------------------ queries
+
+    def place(self, name: str) -> Place:
+        """The place called ``name``, or its phrase (``'office 1'``).
+
+        Raises:
+            PlaceError: no such place (the message lists the known ones).
+        """
+        p = self._by_name.get(name)
+        if p is None:
+            for q in self.places:
+                if place_phrase(q.name) == name.strip().lower():
+                    return q
+            raise PlaceError(f"unknown place {name!r}; known places: {', '.join(self._by_name) or 'none'}")
+        return p
+
+    def place_of_vertex(self, vertex: int) -> Place:
+        """The place that holds LSTM vertex ``vertex``."""
+        return self.places[int(self._place_of[vertex])]
+
+    def route(self, start: str, goal: str, from_xy: Sequence[float] | None = None) -> Route:
+        """Plan a go-to from place ``start`` to place ``goal``.
+
+        The sequence of places is the Dijkstra path on the ANG with weights
+        1/e_ij; the physical route is the path, in the minimal spanning tree of
+        those places' LSTM vertices, from the start vertex (the start place's
+        vertex nearest ``from_xy``, or its first vertex) to the goal place's
+        first vertex.
+
+        Raises:
+            PlaceError: an unknown place, or no known connection between them.
+        """
+        a, b = self.place(start), self.place(goal)
+        try:
+            seq = nx.dijkstra_path(self._nav, a.name, b.name, weight="weight")
+            cost = nx.dijkstra_path_length(self._nav, a.name, b.name, weight="weight")
+        except nx.NetworkXNoPath:
+            raise PlaceError(f"no known way from {a.name} to {b.name}: the robot has not yet seen them connected") from None
+        idx = np.asarray(sorted(v for name in seq for v in self._by_name[name].vertices))
+        if from_xy is not None:
+            own = np.asarray(a.vertices)
+            src = int(own[np.argmin(np.hypot(*(self._xy[own] - np.asarray(from_xy[:2], float)).T))])
+        else:
+            src = a.vertices[0]
+        dst = b.vertices[0]
+        local = {int(v): k for k, v in enumerate(idx)}
+        ea, eb, _ = _mst_edges(self._xy[idx])
+        path = [int(idx[k]) for k in _tree_path(len(idx), ea, eb, local[src], local[dst])]
+        poses = tuple((float(self._xy[v, 0]), float(self._xy[v, 1])) for v in path)
+        length = float(sum(math.dist(p, q) for p, q in zip(poses, poses[1:])))
+        return Route(tuple(seq), tuple(path), poses, length, float(cost))
+
+    def localise(self, histogram: np.ndarray, margins: np.ndarray, classes: Sequence[str], aggregate: str = "sum") -> Place:
+        """The place a frame was taken in (paper 001, section 4.3).
+
+        The frame's label is its SVM's largest margin; among the places of that
+        label, the one whose LSTM vertices have the least aggregated L2
+        distance to the frame's histogram (``aggregate``: ``"sum"`` as in the
+        paper, or ``"mean"``).
+
+        Raises:
+            PlaceError: no place has the frame's label yet, or a bad ``aggregate``.
+        """
+        if aggregate not in ("sum", "mean"):
+            raise PlaceError(f"aggregate must be 'sum' or 'mean', got {aggregate!r}")
+        label = classes[int(np.argmax(margins))]
+        cands = [p for p in self.places if p.label == label]
+        if not cands:
+            raise PlaceError(f"the frame looks like a {label}, but no {label} place is on the map yet")
+        h = np.asarray(histogram, float)
+        scores = []
+        for p in cands:
+            d = np.linalg.norm(self.histograms[list(p.vertices)] - h, axis=1)
+            scores.append(d.sum() if aggregate == "sum" else d.mean())
+        return cands[int(np.argmin(scores))]
+
+    def nearest_place(self, x: float, y: float) -> Place:
+        """The place of the LSTM vertex nearest (x, y) (where a robot with a known pose is)."""
+        if not len(self._xy):
+            raise PlaceError("the place graph has no vertex yet")
+        return self.place_of_vertex(int(np.argmin(np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y))))
+
+
+def place_phrase(name: str) -> str:
+    """The words of a place or category name: ``meetingRoom2`` -> ``'meeting room 2'``.
+
+    Examples:
+        >>> place_phrase("meetingRoom2")
+        'meeting room 2'
+    """
+    out: list[str] = []
+    for ch in name:
+        if ch.isupper() or (ch.isdigit() and out and not out[-1][-1:].isdigit()):
+            out.append(ch.lower())
+        elif out and (ch.isdigit() == out[-1][-1:].isdigit()):
+            out[-1] += ch
+        else:
+            out.append(ch.lower())
+    return " ".join(out)
+
+
+# ---------------------------------------------------------------------- helpers
+
+
+def _prim(xy: np.ndarray, root: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Prim's algorithm on the complete Euclidean graph of ``xy``: (parent, edge length) per point.
+
+    ``parent[root]`` is -1.  O(n^2) time and O(n) memory, no n^2 sort.
+    """
+    n = len(xy)
+    parent = np.full(n, -1, np.int64)
+    length = np.zeros(n)
+    if n == 0:
+        return parent, length
+    best = np.full(n, np.inf)
+    link = np.full(n, -1, np.int64)
+    done = np.zeros(n, bool)
+    cur = root
+    for _ in range(n - 1):
+        done[cur] = True
+        d = np.hypot(xy[:, 0] - xy[cur, 0], xy[:, 1] - xy[cur, 1])
+        better = (d < best) & ~done
+        best[better] = d[better]
+        link[better] = cur
+        cand = np.where(done, np.inf, best)
+        nxt = int(np.argmin(cand))
+        parent[nxt], length[nxt] = link[nxt], best[nxt]
+        cur = nxt
+    return parent, length
+
+
+def _mst_edges(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Edges (a, b, length) of the Euclidean minimal spanning tree of points ``xy``.
+
+    The Euclidean MST lies within the Delaunay triangulation, so only its
+    edges are considered (O(n log n)); degenerate point sets (fewer than four
+    points, all on a line, repeated points) use :func:`_prim`.
+    """
+    xy = np.asarray(xy, float)
+    n = len(xy)
+    if n < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    if n >= 4:
+        try:
+            tri = Delaunay(xy)
+        except QhullError:
+            tri = None
+        if tri is not None and not len(tri.coplanar):
+            s = tri.simplices
+            a = np.concatenate([s[:, 0], s[:, 1], s[:, 2]])
+            b = np.concatenate([s[:, 1], s[:, 2], s[:, 0]])
+            w = np.hypot(*(xy[a] - xy[b]).T)
+            w = np.maximum(w, 1e-12)  # a zero weight would read as "no edge"
+            mst = minimum_spanning_tree(coo_matrix((w, (a, b)), shape=(n, n)).tocsr()).tocoo()
+            if mst.nnz == n - 1:
+                return mst.row.astype(np.int64), mst.col.astype(np.int64), np.hypot(*(xy[mst.row] - xy[mst.col]).T)
+    parent, length = _prim(xy)
+    child = np.flatnonzero(parent >= 0)
+    return parent[child], child.astype(np.int64), length[child]
+
+
+def _tree_path(n: int, a: np.ndarray, b: np.ndarray, src: int, dst: int) -> list[int]:
+    """The path from ``src`` to ``dst`` in the tree with edges (a, b) over ``n`` nodes."""
+    order, pred = breadth_first_order(coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)).tocsr(), src, directed=False, return_predecessors=True)
+    chain = [dst]
+    while chain[-1] != src:
+        chain.append(int(pred[chain[-1]]))
+    return chain[::-1]
+
+
+def _outlier_fence(lengths: np.ndarray, k: float, floor: float) -> float:
+    """T_ed: the upper outlier fence Q3 + k IQR of the MST edge lengths, at least ``floor``.
+
+    Fewer than four lengths make no distribution to find outliers in: then ``floor``.
+    """
+    if len(lengths) < 4:
+        return float(floor)
+    q1, q3 = np.percentile(lengths, [25, 75])
+    return float(max(q3 + k * (q3 - q1), floor))
+
+
+def _components(n: int, a: np.ndarray, b: np.ndarray) -> list[list[int]]:
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in zip(a.tolist(), b.tolist()):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[ri] = rj
+    comps: dict[int, list[int]] = {}
+    for i in range(n):
+        comps.setdefault(find(i), []).append(i)
+    return list(comps.values())

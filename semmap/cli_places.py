@@ -1,0 +1,254 @@
+"""``semmap places``: place recognition and the augmented navigation graph (paper 001).
+
+``semmap places -w W build TRAJECTORY`` recognises every frame of a trajectory
+(see :func:`perception.placesynth.read_trajectory` for the format), builds the
+TM, LSTM, TAM and ANG, and writes into the world:
+
+* ``places_model.npz`` the place recogniser (vocabulary + SVMs; arrays only),
+  when it was trained by this command;
+* ``places_graph.npz`` the TM, LSTM and TAM (so ``route`` and later builds reuse them);
+* ``places_map.npz`` the free-space mask the picture is drawn over;
+* ``places.png`` the Fig.-7-like picture;
+* the facts ``place/2``, ``place_vertex/3``, ``place_transition/3``, ``label/2``.
+
+``--generate`` first makes TRAJECTORY (and a labelled training tour in
+``TRAJECTORY/train``) from the world's map and areas, or from ``--map`` and
+``--rooms`` images.  ``semmap places -w W route FROM TO`` prints the go-to plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mapping.placefacts import store_places
+from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
+from mapping.placerender import render_places, save_places_picture
+from perception.places import PlaceError, PlaceModel, SiftExtractor, VocabularyMethod
+from perception.placesynth import (
+    DEFAULT_CATEGORIES,
+    FloorPlan,
+    SceneRenderer,
+    floor_plan_from_images,
+    floor_plan_from_rooms,
+    plan_tour,
+    read_trajectory,
+    write_trajectory,
+)
+from semmap.cli_common import add_world_option, open_world, print_json, world_path
+
+__all__ = ["register", "cmd_build", "cmd_route", "MODEL_FILE", "GRAPH_FILE", "MAP_FILE", "PICTURE_FILE"]
+
+MODEL_FILE = "places_model.npz"
+GRAPH_FILE = "places_graph.npz"
+MAP_FILE = "places_map.npz"
+PICTURE_FILE = "places.png"
+
+
+def register(subparsers) -> None:
+    """Add ``places build`` and ``places route`` to the ``semmap`` command line."""
+    p = subparsers.add_parser("places", help="place recognition and the augmented navigation graph (paper 001)")
+    add_world_option(p)
+    sub = p.add_subparsers(dest="places_command", metavar="build|route", required=True)
+
+    b = sub.add_parser("build", help="frames along a trajectory -> places, ANG and place facts")
+    _world_again(b)
+    b.add_argument("trajectory", metavar="TRAJECTORY", help="a folder with trajectory.csv (t,x,y,theta,image[,room,label]) and its images")
+    b.add_argument("--generate", action="store_true", help="first make TRAJECTORY (and TRAJECTORY/train) from the world's map or --map/--rooms")
+    b.add_argument("--map", metavar="PNG", help="with --generate: a plain floor-plan image (255 free)")
+    b.add_argument("--rooms", metavar="PNG", help="with --generate and --map: the same plan with every doorway closed by a black line")
+    b.add_argument("--resolution", type=float, default=0.05, metavar="M", help="metres per pixel of --map (default 0.05)")
+    b.add_argument("--categories", metavar="A,B,...", help="place categories for --map rooms; the first goes to the hub room (default: corridor,office,...)")
+    b.add_argument("--step", type=float, default=0.1, metavar="M", help="with --generate: metres between frames (default 0.1)")
+    b.add_argument("--size", default="640x480", metavar="WxH", help="with --generate: frame size (default 640x480)")
+    b.add_argument("--seed", type=int, default=0, help="with --generate: random seed (default 0)")
+    b.add_argument("--train", metavar="TRAJECTORY", help="a labelled trajectory (label column) to train the recogniser on")
+    b.add_argument("--words", type=int, default=100, metavar="N", help="vocabulary size N_Q (default 100)")
+    b.add_argument("--method", choices=[m.value for m in VocabularyMethod], default=VocabularyMethod.NEURAL_GAS.value, help="vocabulary learning (default neural-gas, as paper 001)")
+    b.add_argument("--C", type=float, default=100.0, dest="svm_c", help="SVM penalty (default 100, as paper 001)")
+    b.add_argument("--t-lstm", type=float, default=PlaceGraphParams.t_lstm, metavar="D", help=f"LSTM histogram threshold (default {PlaceGraphParams.t_lstm})")
+    b.add_argument("--window", type=int, default=PlaceGraphParams.window, metavar="W", help=f"label vote window, odd (default {PlaceGraphParams.window})")
+    b.add_argument("--t-delta", type=float, default=PlaceGraphParams.t_delta, metavar="M", help="topological map spacing (default 1 m)")
+    b.set_defaults(func=cmd_build)
+
+    r = sub.add_parser("route", help="the go-to plan between two places")
+    _world_again(r)
+    r.add_argument("start", metavar="FROM", help="a place name (office1) or its words ('office 1')")
+    r.add_argument("goal", metavar="TO", help="a place name or its words")
+    r.add_argument("--json", action="store_true", help="print one JSON object")
+    r.add_argument("--picture", metavar="PNG", help="also draw the route (Fig. 7 style) into this file")
+    r.set_defaults(func=cmd_route)
+
+
+def _world_again(parser: argparse.ArgumentParser) -> None:
+    # `semmap places -w W build` is the documented form; `semmap places build -w W` works too.
+    # SUPPRESS keeps the sub-command's default from overwriting the one given before it.
+    parser.add_argument("-w", "--world", default=argparse.SUPPRESS, metavar="DIR", help="the world folder (default: ./world)")
+
+
+# ---------------------------------------------------------------------- build
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise PlaceError(f"--size must be WIDTHxHEIGHT, e.g. 640x480, got {text!r}") from None
+    if w < 32 or h < 32:
+        raise PlaceError(f"--size must be at least 32x32, got {text!r}")
+    return w, h
+
+
+def _plan(args: argparse.Namespace, world: Path) -> FloorPlan:
+    cats = [c.strip() for c in args.categories.split(",") if c.strip()] if args.categories else list(DEFAULT_CATEGORIES)
+    if args.map:
+        if not args.rooms:
+            raise PlaceError("--map needs --rooms (the plan with every doorway closed by a black line)")
+        return floor_plan_from_images(args.map, args.rooms, args.resolution, cats, seed=args.seed)
+    if not (world / "map.yaml").is_file() or not (world / "tags.yaml").is_file():
+        raise PlaceError(f"{world} has no built map (map.yaml + tags.yaml): run `semmap build` first or pass --map and --rooms")
+    from semmap.cli_mapping import load_world_map
+
+    sm = load_world_map(world)
+    return floor_plan_from_rooms(sm.map.free, sm.rooms.labels, sm.rooms.names, sm.map.resolution, sm.map.origin[:2])
+
+
+def _generate(args: argparse.Namespace, world: Path, out: Path) -> FloorPlan:
+    if out.exists() and any(out.iterdir()):
+        raise PlaceError(f"{out} already exists and is not empty: --generate writes a new trajectory there")
+    size = _size(args.size)
+    plan = _plan(args, world)
+    _say(f"generating a trajectory through {len(plan.room_ids)} rooms into {out}")
+    tour = plan_tour(plan, step=args.step, seed=args.seed)
+    write_trajectory(out, tour, SceneRenderer(plan, size, seed=args.seed, world_seed=args.seed))
+    train = plan_tour(plan, step=args.step * 4, seed=args.seed + 1)
+    write_trajectory(out / "train", train, SceneRenderer(plan, size, seed=args.seed + 1, world_seed=args.seed))
+    return plan
+
+
+def _train(traj_path: str | Path, args: argparse.Namespace) -> PlaceModel:
+    traj = read_trajectory(traj_path)
+    if traj.labels is None:
+        raise PlaceError(f"{traj.folder / 'trajectory.csv'}: a training trajectory needs a label column (the true place category of each frame)")
+    _say(f"training the place recogniser on {len(traj)} frames ({args.method}, N_Q={args.words}, C={args.svm_c:g})")
+    frames = (traj.image(i) for i in range(len(traj)))
+    return PlaceModel.train(frames, traj.labels, n_words=args.words, method=VocabularyMethod(args.method), C=args.svm_c, extractor=SiftExtractor())
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    """``semmap places build``: see the module docstring."""
+    world = world_path(args)
+    kb = open_world(args)
+    try:
+        params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window)
+        traj_path = Path(args.trajectory)
+        plan = _generate(args, world, traj_path) if args.generate else None
+        traj = read_trajectory(traj_path)
+        model, trained = None, False
+        if args.train:
+            model, trained = _train(args.train, args), True
+        elif (world / MODEL_FILE).is_file():
+            model = PlaceModel.load(world / MODEL_FILE)
+        elif args.generate:
+            model, trained = _train(traj_path / "train", args), True
+        else:
+            raise PlaceError(f"no place model in {world}: pass --train LABELLED_TRAJECTORY (or --generate to make one)")
+        builder = PlaceGraphBuilder(model.classes, params)
+        t0 = time.monotonic()
+        for i in range(len(traj)):
+            rec = model.recognise(traj.image(i))
+            builder.add(traj.poses[i], rec.histogram, rec.margins)
+            if sys.stderr.isatty() and (i % 50 == 0 or i == len(traj) - 1):
+                print(f"\rplaces: frame {i + 1}/{len(traj)} ({time.monotonic() - t0:.0f} s)", end="", file=sys.stderr)
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        builder.flush()
+        ang = builder.ang()
+        if not ang.places:
+            raise PlaceError(f"{traj_path}: no place found along the trajectory")
+        free, res, origin = _background(plan, world, traj.poses)
+        current = ang.nearest_place(*traj.poses[-1][:2]).name
+        picture = render_places(ang, free, res, origin, current=current)
+        # Everything is computed: now write, each file beside its final name first.
+        staged = []
+        if trained:
+            staged.append((model.save(world / (MODEL_FILE + ".new.npz")), world / MODEL_FILE))
+        staged.append((builder.save(world / (GRAPH_FILE + ".new.npz")), world / GRAPH_FILE))
+        tmp_map = world / (MAP_FILE + ".new.npz")
+        np.savez_compressed(tmp_map, free=np.packbits(free, axis=None), shape=np.asarray(free.shape), resolution=np.float64(res), origin=np.asarray(origin, float))
+        staged.append((tmp_map, world / MAP_FILE))
+        staged.append((save_places_picture(world / (PICTURE_FILE + ".new.png"), picture), world / PICTURE_FILE))
+        try:
+            n = store_places(kb, ang)
+        except BaseException:
+            for tmp, _ in staged:
+                tmp.unlink(missing_ok=True)
+            raise
+        for tmp, final in staged:
+            tmp.replace(final)
+        kb.save()
+    finally:
+        kb.close()
+    print(f"{len(traj)} frames, {len(builder.topological_map)} topological vertices, {len(builder.vertices)} LSTM vertices, {len(ang.places)} places, {len(ang.transitions)} transitions ({n} facts)")
+    for p in ang.places:
+        links = ", ".join(f"{b} {e:.2g}" for (a, b), e in sorted(ang.transitions.items()) if a == p.name)
+        print(f"  {p.name:16s} {len(p.vertices):4d} vertices  -> {links or '-'}")
+    print(f"current place: {current}; picture: {world / PICTURE_FILE}")
+    return 0
+
+
+def _background(plan: FloorPlan | None, world: Path, poses: np.ndarray) -> tuple[np.ndarray, float, tuple[float, float]]:
+    if plan is not None:
+        return plan.free, plan.resolution, plan.origin
+    if (world / "map.yaml").is_file():
+        from mapping.occupancy import load_map
+
+        m = load_map(world / "map.yaml")
+        return np.asarray(m.free, bool), float(m.resolution), (float(m.origin[0]), float(m.origin[1]))
+    # No map: a blank sheet around the trajectory.
+    res = 0.05
+    lo = poses[:, :2].min(axis=0) - 1.0
+    hi = poses[:, :2].max(axis=0) + 1.0
+    shape = (int((hi[1] - lo[1]) / res) + 1, int((hi[0] - lo[0]) / res) + 1)
+    return np.ones(shape, bool), res, (float(lo[0]), float(lo[1]))
+
+
+# ---------------------------------------------------------------------- route
+
+
+def cmd_route(args: argparse.Namespace) -> int:
+    """``semmap places route FROM TO``: the places to pass and the LSTM vertices to drive through."""
+    world = world_path(args)
+    open_world(args, readonly=True).close()  # a missing world is the usual one-line error
+    builder = PlaceGraphBuilder.load(world / GRAPH_FILE)
+    ang = builder.ang()
+    route = ang.route(args.start, args.goal)
+    if args.picture:
+        free, res, origin = _load_background(world)
+        save_places_picture(args.picture, render_places(ang, free, res, origin, current=route.places[0], route=route))
+    if args.json:
+        print_json({"places": list(route.places), "vertices": list(route.vertices), "poses": [list(p) for p in route.poses], "length": round(route.length, 3), "cost": round(route.cost, 3)})
+    else:
+        print(" > ".join(route.places) + f"   ({route.length:.1f} m through {len(route.vertices)} LSTM vertices)")
+        for v, (x, y) in zip(route.vertices, route.poses):
+            print(f"  {ang.place_of_vertex(v).name:16s} vertex {v:4d}  x={x:.2f} y={y:.2f}")
+    return 0
+
+
+def _load_background(world: Path) -> tuple[np.ndarray, float, tuple[float, float]]:
+    path = world / MAP_FILE
+    if not path.is_file():
+        raise PlaceError(f"{path}: missing; run `semmap places build` again")
+    with np.load(path, allow_pickle=False) as z:
+        shape = tuple(int(v) for v in z["shape"])
+        free = np.unpackbits(z["free"], count=shape[0] * shape[1]).reshape(shape).astype(bool)
+        return free, float(z["resolution"]), (float(z["origin"][0]), float(z["origin"][1]))
+
+
+def _say(text: str) -> None:
+    if sys.stderr.isatty():
+        print(text, file=sys.stderr)
