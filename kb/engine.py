@@ -12,6 +12,7 @@ Only kb/store.py should need this module.
 from __future__ import annotations
 
 import ctypes
+import re
 import threading
 from ctypes import POINTER, byref, c_char_p, c_double, c_int, c_int64, c_size_t, c_void_p
 from pathlib import Path
@@ -28,7 +29,7 @@ _PL_NIL, _PL_BLOB, _PL_LIST_PAIR, _PL_DICT = 8, 9, 10, 44
 _PL_Q_NODEBUG, _PL_Q_CATCH_EXCEPTION, _PL_Q_EXT_STATUS = 0x04, 0x08, 0x40
 _PL_S_EXCEPTION, _PL_S_FALSE, _PL_S_TRUE, _PL_S_LAST = -1, 0, 1, 2
 _FLAGS = _PL_Q_NODEBUG | _PL_Q_CATCH_EXCEPTION | _PL_Q_EXT_STATUS
-_CVT_ATOM, _CVT_STRING, _CVT_WRITEQ = 0x1, 0x2, 0x200
+_CVT_ATOM, _CVT_STRING, _CVT_WRITEQ, _CVT_WRITE_CANONICAL = 0x1, 0x2, 0x200, 0x100
 _BUF_STACK, _REP_UTF8 = 0x10000, 0x100000
 _PL_ATOM_FLAG, _PL_STRING_FLAG = 2, 6  # PL_put_chars types
 
@@ -36,6 +37,35 @@ _KB_DIR = Path(__file__).resolve().parent
 
 # Control constructs are run through call/1 rather than looked up as predicates.
 _CONTROL = {(",", 2), (";", 2), ("->", 2), ("*->", 2), ("\\+", 1), ("call", 1)}
+
+
+_CANONICAL_FLAGS = 0x100 | 0x10000 | 0x100000  # CVT_WRITE_CANONICAL | BUF_STACK | REP_UTF8
+_FLAT = re.compile(rb"([a-z][A-Za-z0-9_]*)\(([-+.eA-Za-z0-9_,]*)\)")
+_NUMBER_START = frozenset(b"-0123456789")
+_PLAIN_ATOM = re.compile(rb"[a-z][A-Za-z0-9_]*")
+
+
+def _read_flat(text: bytes) -> Compound | None:
+    """``f(1.5,-2,abc)`` -> Compound; None when the text is anything richer."""
+    m = _FLAT.fullmatch(text)
+    if m is None:
+        return None
+    args: list[Any] = []
+    for part in m.group(2).split(b","):
+        if not part:
+            return None
+        if part[0] in _NUMBER_START:
+            try:
+                args.append(float(part) if (b"." in part or b"e" in part) else int(part))
+            except ValueError:  # 1.0Inf, 1.5NaN, 0'c, 0x1F ...: let the walker read it
+                return None
+            if b"Inf" in part or b"NaN" in part:
+                return None
+        elif _PLAIN_ATOM.fullmatch(part):
+            args.append(part.decode())
+        else:
+            return None
+    return Compound(m.group(1).decode(), tuple(args))
 
 
 class PrologException(Exception):
@@ -115,6 +145,7 @@ class Engine:
         self._int = c_int64()
         self._arity = c_size_t()
         self._atom_ptr, self._arity_ptr, self._float_ptr = byref(self._atom_ref), byref(self._arity), byref(self._float)
+        self._len_ptr, self._chars_ptr = byref(self._len), byref(self._chars)
         with self.lock:
             self.run("consult", str(_KB_DIR / "world.pl"), module="user")
             self.run("consult", str(_KB_DIR / "kbapi.pl"), module="user")
@@ -245,6 +276,13 @@ class Engine:
                 return self._int.value
             return int(self.write(t))
         if kind == _PL_TERM:
+            # Flat compounds of numbers and plain atoms (poses, sizes, the bulk of
+            # answers) are read from their canonical text in one C call; anything
+            # else is walked argument by argument.
+            if self._get_nchars(t, self._len_ptr, self._chars_ptr, _CANONICAL_FLAGS):
+                flat = _read_flat(ctypes.string_at(self._chars, self._len.value))
+                if flat is not None:
+                    return flat
             self._get_name_arity(t, self._atom_ptr, self._arity_ptr)
             name_atom, arity = self._atom_ref.value, self._arity.value
             name = self._atom_text.get(name_atom)
