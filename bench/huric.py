@@ -19,7 +19,14 @@ adds.  The grammar was written from the FrameNet/HuRIC conventions, not from
 these sentences; ``--split`` also reports each HuRIC subset separately, as a
 check on sentences from other sources.
 
-Usage: ``python bench/huric.py [--split] [--errors N]``; ends with one JSON line.
+Dev / held-out split: the grammar is developed looking only at the failures of
+the even-numbered lines of the corpus file (lines 2, 4, 6, ... counting from 1:
+the *dev* half); the odd-numbered lines (1, 3, 5, ...) are *held out*, never
+looked at, and their figures show how the grammar does on commands it was not
+written against.  Both halves are reported beside the whole corpus.
+
+Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|held-out|all]``
+(``--errors`` prints dev failures unless told otherwise); ends with one JSON line.
 """
 
 from __future__ import annotations
@@ -127,9 +134,31 @@ def evaluate(rows: list[dict]) -> dict:
                     robot["element_ok"] += ok
         if not ident:
             errors.append((row["text"], gold, ours))
+        else:
+            for i, gframe in enumerate(row["frames"]):
+                mine_el = {n: norm(s) for n, s in frames[i].elements}
+                bad = {r: (s, mine_el.get(r)) for r, s in scored_elements(gframe).items() if mine_el.get(r) != s}
+                if bad:
+                    errors.append((row["text"], gold[i], bad))
     seconds = time.perf_counter() - t0
     return {"per": per, "overall": overall, "robot": robot, "base": base, "errors": errors,
             "seconds": seconds}
+
+
+def split(rows: list[dict]) -> dict[str, list[dict]]:
+    """The dev half (even line numbers, from 1) and the held-out half (odd line numbers)."""
+    return {"dev": [r for i, r in enumerate(rows, 1) if i % 2 == 0],
+            "held-out": [r for i, r in enumerate(rows, 1) if i % 2 == 1]}
+
+
+def summary(res: dict) -> dict:
+    robot, overall = res["robot"], res["overall"]
+    return {"robot_commands": robot["commands"],
+            "robot_identification": pct(robot["identified"], robot["commands"]),
+            "robot_element_match": pct(robot["element_ok"], robot["elements"]),
+            "all_commands": overall["commands"],
+            "all_identification": pct(overall["identified"], overall["commands"]),
+            "all_element_match": pct(overall["element_ok"], overall["elements"])}
 
 
 def pct(a: int, b: int) -> float:
@@ -139,7 +168,9 @@ def pct(a: int, b: int) -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", action="store_true", help="also report each HuRIC subset")
-    ap.add_argument("--errors", type=int, default=0, help="print N misidentified commands")
+    ap.add_argument("--errors", type=int, default=0, help="print N failures (misidentified or wrong element)")
+    ap.add_argument("--errors-from", choices=("dev", "held-out", "all"), default="dev",
+                    help="which half's failures --errors prints (default: dev)")
     args = ap.parse_args()
     if not DATA.exists():
         print(f"no corpus at {DATA}", file=sys.stderr)
@@ -182,8 +213,25 @@ def main() -> int:
             figures["subsets"][sub] = pct(o["identified"], o["commands"])
             print(f"  subset {sub:12} {o['commands']:>4} ident {pct(o['identified'], o['commands'])}%  "
                   f"elements {pct(o['element_ok'], o['elements'])}%")
-    for text, gold, ours in res["errors"][: args.errors]:
-        print(f"  MISS {text!r}: gold {gold} ours {ours}")
+    halves = split(rows)
+    figures["split"] = {}
+    half_res = {}
+    for half, subset in halves.items():
+        r = evaluate(subset)
+        half_res[half] = r
+        figures["split"][half] = summary(r)
+    figures["split"]["all"] = summary(res)
+    print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}")
+    for half in ("dev", "held-out", "all"):
+        f = figures["split"][half]
+        print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
+              f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}")
+    shown = res if args.errors_from == "all" else half_res[args.errors_from]
+    for text, gold, ours in shown["errors"][: args.errors]:
+        if isinstance(gold, list):
+            print(f"  MISS {text!r}: gold {gold} ours {ours}")
+        else:
+            print(f"  ELEM {text!r}: {gold} {ours}")
     print(json.dumps(figures, sort_keys=True))
     return 0
 

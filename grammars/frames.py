@@ -29,6 +29,7 @@ __all__ = [
     "FrameName",
     "Frame",
     "ROBOT_FRAMES",
+    "head_word",
     "FrameBuilder",
     "MotionFrames",
     "CategorizationFrames",
@@ -161,7 +162,8 @@ _ELEMENT_RULES = {
     "operational_state": "OPERATIONAL_STATE", "device": "DEVICE", "recipient": "RECIPIENT",
     "phenomenon": "PHENOMENON", "location": "LOCATION", "subject": "SUBJECT",
     "category": "CATEGORY", "answer": "ANSWER", "state_word": "STATE_WORD",
-    "rel_pron": "REL_PRON",
+    "rel_pron": "REL_PRON", "unwanted_entity": "UNWANTED_ENTITY", "reason": "REASON",
+    "search_object": "SEARCH_OBJECT", "let_us": "LET_US",
 }
 
 #: head words of a CONTAINER_PORTAL (closed by closing it) rather than a CONTAINING_OBJECT
@@ -170,7 +172,38 @@ _PORTALS = frozenset(
     "lid hatch shade shades drape drapes it".split()
 )
 
+#: words after which a noun phrase's head has been said: "the door | on the right"
+_HEAD_END = frozenset(
+    "in on at near inside behind under beside between above below beneath next close nearest "
+    "outside opposite with of that which who where to from for and or".split()
+)
+
+#: nouns naming a person: "to the person in the hall" is who receives, not where to
+_PERSON_NOUNS = frozenset(
+    "person people man men woman women guy guys lady ladies boy boys girl girls child children kid kids "
+    "baby mother father mom mum dad mommy daddy sister brother son daughter wife husband friend friends "
+    "guest guests visitor visitors grandma grandpa grandmother grandfather aunt uncle boss colleague "
+    "customer owner doctor nurse teacher me us him her them".split()
+)
+
 _SPACE = re.compile(r"\s+")
+
+
+def head_word(phrase: str) -> str:
+    """The head noun of a phrase: its last word before a modifier.
+
+    Examples:
+        >>> head_word("the door on the right")
+        'door'
+        >>> head_word("the person in the living room")
+        'person'
+    """
+    head = ""
+    for word in phrase.lower().split():
+        if word in _HEAD_END and head:
+            break
+        head = word
+    return head
 
 
 def _norm(text: str) -> str:
@@ -211,11 +244,16 @@ class FrameBuilder(Transformer):
         lu = next((p for p in parts if isinstance(p, _Lu)), None)
         elements = []
         nested: list[Frame] = []
+        last: tuple[str, int] | None = None  # (element, start) of the element just added
         for p in parts:
             if isinstance(p, _Element):
                 el = (rename or {}).get(p.name, p.name)
-                if el:
+                if el and last is not None and last[0] == el and elements:
+                    # "to the bathroom to the cupboard": one GOAL said in two phrases
+                    elements[-1] = (el, self.span(last[1], p.end))
+                elif el:
                     elements.append((el, self.span(p.start, p.end)))
+                    last = (el, p.start)
                 nested.extend(p.nested)
             elif isinstance(p, Frame):
                 nested.append(p)
@@ -278,11 +316,44 @@ class MotionFrames(FrameBuilder):
     resume = _frame_method(FrameName.RESUME)
     cotheme = _frame_method(FrameName.COTHEME)
     change_direction = _frame_method(FrameName.CHANGE_DIRECTION)
-    locating = _frame_method(FrameName.LOCATING)
     arriving = _frame_method(FrameName.ARRIVING)
-    bringing = _frame_method(FrameName.BRINGING)
+    def bringing(self, children: list) -> list[Frame]:
+        """A BRINGING frame; "to the person ..." is its BENEFICIARY, not its GOAL."""
+        frames = self.frame(FrameName.BRINGING, children)
+        head = frames[0]
+        names = head.element_names
+        elements = []
+        for n, span in head.elements:
+            words = span.split()
+            if (n == "GOAL" and "BENEFICIARY" not in names and len(words) > 1
+                    and words[0].lower() == "to" and head_word(" ".join(words[1:])) in _PERSON_NOUNS):
+                n = "BENEFICIARY"
+            elements.append((n, span))
+        frames[0] = Frame(head.name, tuple(elements), head.lexical_unit, head.text)
+        return frames
     taking = _frame_method(FrameName.TAKING)
-    placing = _frame_method(FrameName.PLACING)
+    def placing(self, children: list) -> list[Frame]:
+        """A PLACING frame, or CHANGE_OPERATIONAL_STATE for "put the tv on"."""
+        frames = self.frame(FrameName.PLACING, children)
+        head = frames[0]
+        if "OPERATIONAL_STATE" in head.element_names:
+            elements = tuple(("DEVICE" if n == "THEME" else n, s) for n, s in head.elements)
+            frames[0] = Frame(FrameName.CHANGE_OPERATIONAL_STATE, elements, head.lexical_unit, head.text)
+        return frames
+
+    def locating(self, children: list) -> list[Frame]:
+        """A LOCATING frame; "search X for Y": X is the GROUND, "search X": X is sought."""
+        frames = self.frame(FrameName.LOCATING, children)
+        head = frames[0]
+        if "SEARCH_OBJECT" in head.element_names:
+            sought = "SOUGHT_ENTITY" in head.element_names
+            elements = []
+            for n, span in head.elements:
+                if n == "SEARCH_OBJECT":
+                    n = "GROUND" if sought or span.split()[0].lower() in _HEAD_END else "SOUGHT_ENTITY"
+                elements.append((n, span))
+            frames[0] = Frame(head.name, tuple(elements), head.lexical_unit, head.text)
+        return frames
     change_operational_state = _frame_method(FrameName.CHANGE_OPERATIONAL_STATE)
     giving = _frame_method(FrameName.GIVING)
     releasing = _frame_method(FrameName.RELEASING)
@@ -315,14 +386,23 @@ class MotionFrames(FrameBuilder):
         frames = self.frame(FrameName.CLOSURE, children)
         head = frames[0]
         obj = head.get("CLOSURE_OBJECT", "")
-        words = obj.lower().split()
-        role = "CONTAINER_PORTAL" if words and words[-1] in _PORTALS else "CONTAINING_OBJECT"
+        role = "CONTAINER_PORTAL" if head_word(obj) in _PORTALS else "CONTAINING_OBJECT"
         frames[0] = Frame(head.name, tuple((role if n == "CLOSURE_OBJECT" else n, s) for n, s in head.elements),
                           head.lexical_unit, head.text)
         return frames
 
     def start(self, children: list) -> list[Frame]:
-        frames = super().start(children)
+        # "let 's go": the THEME of the motion that follows
+        frames = []
+        us: str | None = None
+        for p in _flatten(children):
+            if isinstance(p, _Element) and p.name == "LET_US":
+                us = self.span(p.start, p.end)
+            elif isinstance(p, Frame):
+                if us is not None and p.name is FrameName.MOTION and "THEME" not in p.element_names:
+                    p = Frame(p.name, (("THEME", us), *p.elements), p.lexical_unit, p.text)
+                us = None
+                frames.append(p)
         # an elided verb ("... and then in the bathroom") repeats the last motion verb
         out: list[Frame] = []
         for f in frames:
@@ -344,6 +424,13 @@ class CategorizationFrames(FrameBuilder):
         frames[0] = Frame(head.name, head.elements,
                           self.span(cop.start, cop.end).lower() if cop else "", self.text)
         return frames
+
+
+    @v_args(meta=True)
+    def where_found(self, meta: Any, children: list) -> list[Frame]:
+        """"where we can find a bed": BEING_LOCATED with LOCATION "where"."""
+        where = _Element("LOCATION", meta.start_pos, meta.start_pos + len("where"))
+        return self.frame(FrameName.BEING_LOCATED, [where, *children])
 
 
 class ConfirmationFrames(FrameBuilder):

@@ -6,6 +6,15 @@ confirmations.  The current context's set is tried first; with no context,
 or when it refuses the text, every other set is tried, so a command is never
 refused only for being said in the wrong state.
 
+Real speech often puts a statement before the command ("i 'm tired, switch
+off the light"; "i need my watch, find it").  When no set accepts the whole
+utterance, it is read as a *lead-in clause* followed by a command: the
+longest tail that is a whole command or statement, provided what comes before
+it reads as a clause said first (it begins with a subject such as "i", "we",
+"my", "the", "it", after at most one word of address) and the tail does not
+continue an infinitive or a negation ("i want to go to sleep, ..." does not
+command "go to sleep"; "do n't go ..." never commands "go").
+
 The lexicon is open: nouns, adjectives and names are any word, so a label
 learnt at run time ("this is the robotics lab") parses at once with no
 rebuild; the KB's ``label/2`` facts decide later, at grounding, what a phrase
@@ -19,6 +28,7 @@ Examples:
 from __future__ import annotations
 
 import enum
+import re
 import threading
 from pathlib import Path
 
@@ -30,16 +40,31 @@ from grammars.frames import (
     ConfirmationFrames,
     Frame,
     FrameBuilder,
+    FrameName,
     MotionFrames,
     ParseError,
 )
 
-__all__ = ["Context", "Parser", "parse", "default_parser", "MAX_LENGTH"]
+__all__ = ["Context", "Parser", "parse", "default_parser", "MAX_LENGTH", "LEAD_IN_SUBJECTS"]
 
 #: longest utterance accepted, in characters (a spoken command is far shorter)
 MAX_LENGTH = 1000
 
 _HERE = Path(__file__).resolve().parent
+
+#: the words a lead-in clause begins with (its subject): "i need my watch, find it"
+LEAD_IN_SUBJECTS = frozenset(
+    "i i'm im i'd i've we we're we'd we've my our it it's its the this that there these those "
+    "there's you're".split()
+)
+#: a tail right after one of these words continues the lead-in, it is no command:
+#: "i want to | go to sleep", "do n't | go there", "if | ..."
+_NOT_BEFORE_COMMAND = frozenset(
+    "to not n't never don't dont won't cannot can't if when whether before after until unless "
+    "and or but where what which who whom whose how why".split()
+)
+_WORD = re.compile(r"[^\s,.;:!?]+")
+_LEAD_IN_TEXT = re.compile(r"^[\w\s',.;:!?-]*$")
 
 
 class Context(enum.Enum):
@@ -133,9 +158,65 @@ class Parser:
             except UnexpectedInput as exc:
                 errors.append((c, exc))
                 continue
+            if c is Context.CATEGORIZATION and _about_a_person(frames):
+                continue  # "we are hungry ...": a lead-in, not a statement about a place
             if frames:
                 return frames
+        frames = self.after_lead_in(text)
+        if frames:
+            return frames
         raise _parse_error(text, errors)
+
+    def after_lead_in(self, text: str) -> list[Frame]:
+        """Frames of the command that follows a lead-in clause, or [] if there is none.
+
+        Only the command and statement sets are tried on the tail (an answer
+        is never read out of a longer utterance).
+
+        Examples:
+            >>> [f.name.value for f in default_parser().after_lead_in("i 'm tired switch off the light")]
+            ['CHANGE_OPERATIONAL_STATE']
+        """
+        words = [(m.start(), m.group().lower()) for m in _WORD.finditer(text)]
+        if len(words) < 3 or not _LEAD_IN_TEXT.match(text):
+            return []
+        subject = next((i for i, (_, w) in enumerate(words[:2]) if w in LEAD_IN_SUBJECTS), None)
+        if subject is None:
+            return []
+        # the clause needs its subject and at least one word after it
+        for k in range(subject + 2, len(words)):
+            if words[k - 1][1] in _NOT_BEFORE_COMMAND:
+                continue
+            tail = text[words[k][0]:]
+            for c in (Context.MOTION, Context.CATEGORIZATION):
+                try:
+                    frames = self.parse_in(tail, c)
+                except UnexpectedInput:
+                    continue
+                if c is Context.CATEGORIZATION and _about_a_person(frames):
+                    continue
+                if frames:
+                    return [Frame(f.name, f.elements, f.lexical_unit, text) for f in frames]
+        return []
+
+
+#: subjects that name people: "we are hungry" says nothing about the place
+_PERSONS = frozenset("i we you he she they i'm we're you're".split())
+
+
+def _about_a_person(frames: list[Frame]) -> bool:
+    """True if a CATEGORIZATION's ITEM is a personal pronoun (or starts with one).
+
+    People are not tagged as places ("we are hungry"), though they may be
+    located ("i am in the kitchen" stays a BEING_LOCATED).
+    """
+    for f in frames:
+        if f.name is not FrameName.CATEGORIZATION:
+            continue
+        words = (f.get("ITEM") or "").lower().split()
+        if words and words[0] in _PERSONS:
+            return True
+    return False
 
 
 def _parse_error(text: str, errors: list[tuple[Context, UnexpectedInput]]) -> ParseError:
