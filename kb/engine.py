@@ -391,20 +391,24 @@ class Engine:
                 answers = []
                 try:
                     while limit is None or len(answers) < limit:
-                        status = self._next_solution(qid)
-                        if status == _PL_S_TRUE or status == _PL_S_LAST:
-                            answers.append(self._read(variables, reader))
-                            if status == _PL_S_LAST:
-                                break
-                        elif status == _PL_S_EXCEPTION:
-                            raise self._prolog_exception(self._exception(qid))
-                        else:
+                        status = self._step(qid)
+                        if status == _PL_S_FALSE:
+                            break
+                        answers.append(self._read(variables, reader))
+                        if status == _PL_S_LAST:
                             break
                 finally:
                     self._cut_query(qid)
                 return answers
             finally:
                 self._discard_frame(fid)
+
+    def _step(self, qid: int) -> int:
+        """The next solution: PL_S_TRUE (more may follow), PL_S_LAST or PL_S_FALSE."""
+        status = self._next_solution(qid)
+        if status == _PL_S_EXCEPTION:
+            raise self._prolog_exception(self._exception(qid))
+        return status
 
     def iterate(self, module: str, goal: Any, reader: Any = None) -> Iterator[Any]:
         """Answers of ``goal`` one at a time, the query kept open in between.
@@ -413,23 +417,19 @@ class Engine:
         exhausted or closed: close it (``gen.close()``) when done.
         """
         with self.lock:
-            self.attach()
+            if not getattr(self._local, "attached", False):
+                self.attach()
             fid = self._open_frame()
             try:
                 variables: dict[str, int] = {}
                 mod, pred, a0 = self._prepare(module, goal, variables)
                 qid = self._open_query(mod, _FLAGS, pred, a0)
                 try:
-                    while True:
-                        status = self._next_solution(qid)
-                        if status == _PL_S_TRUE or status == _PL_S_LAST:
+                    status = _PL_S_TRUE
+                    while status == _PL_S_TRUE:
+                        status = self._step(qid)
+                        if status != _PL_S_FALSE:
                             yield self._read(variables, reader)
-                            if status == _PL_S_LAST:
-                                break
-                        elif status == _PL_S_EXCEPTION:
-                            raise self._prolog_exception(self._exception(qid))
-                        else:
-                            break
                 finally:
                     self._cut_query(qid)
             finally:
