@@ -73,16 +73,18 @@ append_done([D|Ds], Done0, Done) :-
 
 apply_op(a(Fact), M, [a(Fact)]) :- !,
     check_fact(Fact),
-    assertz(M:Fact).      % which predicates may be asserted is checked (and cached) by store.py
+    assertz(M:Fact),      % which predicates may be asserted is checked (and cached) by store.py
+    class_fact_assert(Fact, M).
 apply_op(r(Pattern), M, Done) :- !,
     check_callable(Pattern),
     (   retract(M:Pattern)
-    ->  Done = [r(Pattern)]
+    ->  class_fact_retract(Pattern, M),
+        Done = [r(Pattern)]
     ;   Done = []
     ).
 apply_op(ra(Pattern), M, Done) :- !,
     check_callable(Pattern),
-    findall(r(Pattern), retract(M:Pattern), Done).
+    findall(r(Pattern), (retract(M:Pattern), class_fact_retract(Pattern, M)), Done).
 apply_op(Op, _, _) :-
     throw(error(domain_error(kb_operation, Op), _)).
 
@@ -98,10 +100,35 @@ kb_undo(M, AppliedText) :-
 undo_ops([], _).
 undo_ops([a(Fact)|Ops], M) :-
     ignore(retract(M:Fact)),
+    class_fact_retract(Fact, M),
     undo_ops(Ops, M).
 undo_ops([r(Fact)|Ops], M) :-
     assertz(M:Fact),
+    class_fact_assert(Fact, M),
     undo_ops(Ops, M).
+
+%  The paper's unary class facts: instance_of(door1, 'Door') also holds
+%  'Door'(door1), kept in step with instance_of/2 (the journal records only
+%  instance_of/2; the snapshot holds both, so plain swipl sees them too).
+%  Only for class names that start with an upper-case letter, which no
+%  schema predicate or built-in does.
+class_fact(instance_of(Name, Class), Unary) :-
+    atom(Class),
+    sub_atom(Class, 0, 1, _, First),
+    char_type(First, upper),
+    Unary =.. [Class, Name].
+
+class_fact_assert(Fact, M) :-
+    (   class_fact(Fact, Unary)
+    ->  assertz(M:Unary)
+    ;   true
+    ).
+
+class_fact_retract(Fact, M) :-
+    (   class_fact(Fact, Unary)
+    ->  ignore(retract(M:Unary))
+    ;   true
+    ).
 
 check_callable(T) :-
     must_be(callable, T),

@@ -277,3 +277,25 @@ def test_damaged_snapshot_is_a_kberror(tmp_path):
     (tmp_path / "w" / SNAPSHOT).write_text("area(lab).\narea(kitchen\n")
     with pytest.raises(KBError, match="damaged"):
         WorldKB.open(tmp_path / "w")
+
+
+def test_instance_of_also_holds_the_papers_unary_class_fact(tmp_path):
+    with WorldKB.open(tmp_path / "w", create=True) as kb:
+        kb.assert_(term("instance_of", "door1", "Door"))
+        kb.assert_(term("instance_of", "door2", "Door"))
+        assert kb.query_text("'Door'(X)") == [{"X": "door1"}, {"X": "door2"}]
+        kb.retract(term("instance_of", "door1", "Door"))
+        with pytest.raises(RuntimeError):
+            with kb.transaction():
+                kb.retract_all(term("instance_of", Var("_"), Var("_")))
+                raise RuntimeError("rolled back")
+        assert kb.query_text("'Door'(X)") == [{"X": "door2"}]
+        kb.save()
+    out = subprocess.run(["swipl", "-g", "forall('Door'(X), (print(X), nl))", "-t", "halt",
+                          str(ROOT / "kb" / "world.pl"), str(tmp_path / "w" / SNAPSHOT)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.stdout.split() == ["door2"]
+    with WorldKB.open(tmp_path / "w") as kb:
+        kb.retract_all(term("instance_of", Var("_"), Var("_")))
+    with WorldKB.open(tmp_path / "w") as kb:
+        assert kb.query_text("'Door'(X)") == []
