@@ -119,14 +119,14 @@ def bench_dot(scenes: int, frames: int) -> dict:
     }
 
 
-def bench_people(scans: int) -> dict:
+def bench_people(scans: int, small_boxes: bool = False) -> dict:
     tp = fp = fn = tn = 0
     t_det: list[float] = []
     t_base: list[float] = []
     dist_err: list[float] = []
     seed = 0
     while tp + fp + fn + tn < scans:
-        scene, pose = random_scan_scene(5000 + seed)
+        scene, pose = random_scan_scene(5000 + seed, small_boxes=small_boxes)
         det = PersonDetector(DistanceMap.from_grid(scene.occupied, scene.resolution, scene.origin))
         rng = np.random.default_rng(seed)
         seed += 1
@@ -159,15 +159,55 @@ def bench_people(scans: int) -> dict:
     }
 
 
+TRAIN_SEEDS = range(200000, 208000)   # scenes for the leg classifier; the benchmark uses 5000+
+
+
+def train_people(seeds=TRAIN_SEEDS, c: float = 1.0) -> tuple[np.ndarray, float]:
+    """Fit the leg classifier of perception/people.py on generated scans; (weights, bias).
+
+    A cluster is a person when most of its returns hit a person's legs
+    (``ScanTruth.beam_person``).  The weights are those of a logistic regression on
+    the standardised ``_design`` inputs with the standardisation folded in, ready
+    to paste into ``_WEIGHTS`` / ``_BIAS``.
+    """
+    from sklearn.linear_model import LogisticRegression
+
+    from perception.people import _design
+    rows, labels = [], []
+    for seed in seeds:
+        scene, pose = random_scan_scene(seed)
+        det = PersonDetector(DistanceMap.from_grid(scene.occupied, scene.resolution, scene.origin))
+        scan, truth = simulate_scan(scene, pose, np.random.default_rng(seed))
+        for _, ci, f in det.features(scan, pose):
+            if f is not None:
+                rows.append(f)
+                labels.append(bool((truth.beam_person[ci] >= 0).mean() > 0.5))
+    z = _design(np.array(rows))
+    mu, sd = z.mean(axis=0), z.std(axis=0) + 1e-9
+    lr = LogisticRegression(C=c, max_iter=5000).fit((z - mu) / sd, np.array(labels))
+    w = lr.coef_[0] / sd
+    return w, float(lr.intercept_[0] - (w * mu).sum())
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=16)
     ap.add_argument("--frames", type=int, default=32)
     ap.add_argument("--scans", type=int, default=500)
+    ap.add_argument("--train", action="store_true",
+                    help="fit the leg classifier of perception/people.py and print its coefficients")
     args = ap.parse_args()
+    if args.train:
+        w, b = train_people()
+        print("_WEIGHTS = np.array([" + ", ".join(f"{v:.6g}" for v in w) + "])")
+        print(f"_BIAS = {b:.6g}")
+        return 0
     t0 = time.perf_counter()
     d = bench_dot(args.scenes, args.frames)
     p = bench_people(args.scans)
+    hard = bench_people(args.scans, small_boxes=True)
+    p["people_small_boxes_precision"] = hard["people_precision"]
+    p["people_small_boxes_recall"] = hard["people_recall"]
     print(f"dot: {d['dot_frames']} frames ({d['dot_with']} with the dot, {d['dot_without']} without)")
     print(f"  precision {d['dot_precision']:.4f}  recall {d['dot_recall']:.4f}   (goal >= 0.99 each; "
           f"{d['dot_false_positives']} false positives, {d['dot_misses']} misses)")
@@ -184,6 +224,8 @@ def main() -> int:
     print(f"people: {p['people_scans']} scans ({p['people_with']} with someone to follow)")
     print(f"  precision {p['people_precision']:.4f}  recall {p['people_recall']:.4f}   (goal >= 0.95 each); "
           f"position error median {p['people_pos_err_median_m'] * 100:.1f} cm")
+    print(f"  harder clutter (also small boxes and boards, not in training): precision "
+          f"{p['people_small_boxes_precision']:.4f}  recall {p['people_small_boxes_recall']:.4f}")
     print(f"  detection {p['people_ms']:.3f} ms median per 720-beam scan vs DBSCAN alone "
           f"{p['people_baseline_dbscan_ms']:.3f} ms (ratio "
           f"{p['people_ms'] / p['people_baseline_dbscan_ms']:.2f}; goal <= 2 ms)")

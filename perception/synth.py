@@ -127,6 +127,9 @@ class Render:
     hit: np.ndarray = field(repr=False)       # HxW int: box index, -1 floor, -2 ceiling, -3 none
     no_depth: np.ndarray = field(repr=False)  # HxW bool: glass, lights
     point: np.ndarray = field(repr=False)     # HxWx3 float32 map frame
+    # what make_frame and choose_dot_target derive from the view alone, kept for the
+    # next frame of the same view (the values are the same; only the work is saved)
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -306,15 +309,9 @@ def _dot_colour_ok(color: np.ndarray) -> np.ndarray:
     return cv2.inRange(hsv, (38, 0, 220), (72, 130, 255)) > 0
 
 
-def choose_dot_target(r: Render, rng: np.random.Generator, *, max_range: float = 2.9,
-                      min_range: float = 0.9, max_height: float = 1.9,
-                      objects_only: bool = False) -> DotTruth | None:
-    """A pixel a user could point at: a lit, non-emissive surface 1-3 m away, below 2 m.
-
-    The dot is kept 6 px away from depth edges and the image border, and off
-    surfaces that already look like the dot (those hide it for any detector).
-    """
-    cam = r.camera
+def _dot_targets(r: Render, min_range: float, max_range: float, max_height: float,
+                 objects_only: bool) -> np.ndarray:
+    """The mask of pixels :func:`choose_dot_target` may pick (depends on the view only)."""
     valid = (r.hit >= 0) & ~r.no_depth & np.isfinite(r.depth)
     emis = np.array([b.emissive for b in r.scene.boxes] + [False, False, False])
     valid &= ~emis[r.hit]  # hit -1..-3 index the trailing Falses
@@ -340,7 +337,22 @@ def choose_dot_target(r: Render, rng: np.random.Generator, *, max_range: float =
     valid &= same & ~look
     valid[:8, :] = valid[-8:, :] = False
     valid[:, :8] = valid[:, -8:] = False
-    vs, us = np.nonzero(valid)
+    return valid
+
+
+def choose_dot_target(r: Render, rng: np.random.Generator, *, max_range: float = 2.9,
+                      min_range: float = 0.9, max_height: float = 1.9,
+                      objects_only: bool = False) -> DotTruth | None:
+    """A pixel a user could point at: a lit, non-emissive surface 1-3 m away, below 2 m.
+
+    The dot is kept 6 px away from depth edges and the image border, and off
+    surfaces that already look like the dot (those hide it for any detector).
+    """
+    cam = r.camera
+    key = ("dot_targets", min_range, max_range, max_height, objects_only)
+    if key not in r._cache:
+        r._cache[key] = np.nonzero(_dot_targets(r, min_range, max_range, max_height, objects_only))
+    vs, us = r._cache[key]
     if len(us) == 0:
         return None
     k = int(rng.integers(len(us)))
@@ -381,6 +393,23 @@ def _add_dot(color: np.ndarray, dot: DotTruth, rng: np.random.Generator) -> None
     patch[..., 2] += core * tint + halo * 0.25
 
 
+def _static_missing(r: Render) -> np.ndarray:
+    """Depth the Kinect never gives in this view: glass, lights, out of range, grazing
+    angles and the projector's shadow at depth discontinuities."""
+    z = r.depth.astype(np.float64)
+    missing = r.no_depth | ~np.isfinite(z) | (z > 4.5) | (z < 0.45)
+    # grazing angles and the projector's shadow at depth discontinuities
+    m = optical_to_map_matrix(r.mount, r.pose)
+    view = r.point - m[:3, 3]
+    view /= np.linalg.norm(view, axis=2, keepdims=True) + 1e-9
+    missing |= np.abs(np.einsum("ijk,ijk->ij", view, r.normal)) < 0.12
+    zf = np.where(np.isfinite(z), z, 10.0)
+    jump = np.zeros_like(missing)
+    jump[:, 1:] = (zf[:, 1:] - zf[:, :-1]) > 0.08  # background to the right of a near edge
+    missing |= cv2.dilate(jump.astype(np.uint8), np.ones((1, 5), np.uint8), anchor=(0, 0)) > 0
+    return missing
+
+
 def make_frame(r: Render, rng: np.random.Generator, dot: DotTruth | None = None, *,
                noise: float = 2.5, exposure: float = 0.03, hole_rate: float = 6.0) -> Frame:
     """One noisy frame of a rendered view, with the laser dot at ``dot`` if given.
@@ -402,16 +431,9 @@ def make_frame(r: Render, rng: np.random.Generator, dot: DotTruth | None = None,
     z = r.depth.astype(np.float64)
     depth = z + rng.standard_normal(z.shape, dtype=np.float32) * (1.5e-3 * z * z)
     depth = np.round(depth * 1000.0) / 1000.0
-    missing = r.no_depth | ~np.isfinite(z) | (z > 4.5) | (z < 0.45)
-    # grazing angles and the projector's shadow at depth discontinuities
-    m = optical_to_map_matrix(r.mount, r.pose)
-    view = r.point - m[:3, 3]
-    view /= np.linalg.norm(view, axis=2, keepdims=True) + 1e-9
-    missing |= np.abs(np.einsum("ijk,ijk->ij", view, r.normal)) < 0.12
-    zf = np.where(np.isfinite(z), z, 10.0)
-    jump = np.zeros_like(missing)
-    jump[:, 1:] = (zf[:, 1:] - zf[:, :-1]) > 0.08  # background to the right of a near edge
-    missing |= cv2.dilate(jump.astype(np.uint8), np.ones((1, 5), np.uint8), anchor=(0, 0)) > 0
+    if "missing" not in r._cache:
+        r._cache["missing"] = _static_missing(r)
+    missing = r._cache["missing"].copy()
     for _ in range(int(rng.poisson(hole_rate))):
         cu, cv_ = int(rng.integers(r.camera.width)), int(rng.integers(r.camera.height))
         rad = int(rng.integers(2, 7))
@@ -549,6 +571,8 @@ class ScanTruth:
 
     person: tuple[float, float] | None
     visible: tuple[tuple[float, float], ...]
+    # per beam: the index into ``scene.people`` of the person whose leg it hit, else -1
+    beam_person: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 def _rect_segments(x: float, y: float, w: float, d: float, yaw: float) -> list[tuple[float, float, float, float]]:
@@ -558,8 +582,13 @@ def _rect_segments(x: float, y: float, w: float, d: float, yaw: float) -> list[t
     return [(*corners[i], *corners[(i + 1) % 4]) for i in range(4)]
 
 
-def random_scan_scene(seed: int, *, max_people: int = 2, clutter: bool = True) -> tuple[ScanScene, Pose2D]:
+def random_scan_scene(seed: int, *, max_people: int = 2, clutter: bool = True,
+                      small_boxes: bool = False) -> tuple[ScanScene, Pose2D]:
     """A random room with mapped walls and furniture, people, chairs and new boxes.
+
+    ``small_boxes`` adds up to three unmapped small things (bins, boxes, boards
+    10-45 cm a side, some of them a leg's width): harder clutter, used to train the
+    leg classifier.  The rest of the scene is the same with or without them.
 
     Returns the scene and the true robot pose.
     """
@@ -630,6 +659,18 @@ def random_scan_scene(seed: int, *, max_people: int = 2, clutter: bool = True) -
                 continue
             extra += _rect_segments(bx, by, rng.uniform(0.95, 1.4), rng.uniform(0.5, 0.9), rng.uniform(0, math.pi))
             circles.append((bx, by, 0.0))            # reserves the space; radius 0 is never hit
+    if clutter and small_boxes:
+        for _ in range(int(rng.integers(1, 4))):      # a bin, a box, a board on its edge
+            for _try in range(20):
+                bx, by = rng.uniform(0.5, w - 0.5), rng.uniform(1.0, h - 0.5)
+                if free(bx, by, 0.3):
+                    break
+            else:
+                continue
+            sw = rng.uniform(0.1, 0.45)
+            sd = rng.uniform(0.02, 0.06) if rng.random() < 0.4 else rng.uniform(0.1, 0.45)
+            extra += _rect_segments(bx, by, sw, sd, rng.uniform(0, math.pi))
+            circles.append((bx, by, 0.0))
     res = 0.05
     origin = (-1.0, -1.0, 0.0)
     gw, gh = int(math.ceil((w + 2.0) / res)), int(math.ceil((h + 2.0) / res))
@@ -698,14 +739,19 @@ def simulate_scan(scene: ScanScene, pose: Pose2D, rng: np.random.Generator, *, b
     ranges[ranges > range_max] = np.inf
     ranges[rng.random(beams) < dropout] = np.nan
     visible = []
-    for (px, py), (l0, l1) in zip(scene.people, scene.person_legs):
-        hits = int(np.isin(hit_circle, (l0, l1)).sum())
+    beam_person = np.full(beams, -1, dtype=np.int64)
+    for j, ((px, py), (l0, l1)) in enumerate(zip(scene.people, scene.person_legs)):
+        on = np.isin(hit_circle, (l0, l1))
+        beam_person[on] = j
+        hits = int(on.sum())
         if hits >= 3 and math.hypot(px - pose.x, py - pose.y) < 8.0:
             visible.append((px, py))
     visible.sort(key=lambda p: math.hypot(p[0] - pose.x, p[1] - pose.y))
     scan = LaserScan(ranges=ranges.astype(np.float32), angle_min=a_min, angle_increment=inc,
                      range_min=range_min, range_max=range_max)
-    return scan, ScanTruth(person=visible[0] if visible else None, visible=tuple(visible))
+    beam_person[~np.isfinite(ranges)] = -1
+    return scan, ScanTruth(person=visible[0] if visible else None, visible=tuple(visible),
+                           beam_person=beam_person)
 
 
 def _check_seed(seed: int) -> None:
