@@ -1,0 +1,252 @@
+"""The paper's loop on the simulated robot: whole scripts, asserted on transcript, KB and cell map."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from kb.store import WorldKB
+from kb.terms import Compound, Var, term
+from semmap.behaviour import State
+from semmap.robot import GREETING, RobotSession
+
+TAG_PRINTER = ["go to the printer", "yes", "[walks to printer1]", "[points at printer1]", "this is the printer"]
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    from semmap.cli_mapping import init_example
+    path = tmp_path_factory.mktemp("office") / "world"
+    init_example(path, "office")
+    return path
+
+
+@pytest.fixture
+def office(built, tmp_path):
+    path = tmp_path / "world"
+    shutil.copytree(built, path)
+    return path
+
+
+def _talk(world: Path, lines: list[str]) -> tuple[list[str], "RobotSession"]:
+    kb = WorldKB.open(world)
+    session = RobotSession(kb)
+    replies = [session.start()] + [session.handle(line).reply for line in lines]
+    return replies, session
+
+
+def _objects(kb) -> set[str]:
+    return {a["O"] for a in kb.query(term("object", Var("O"), Var("_P"), Var("_Q")))}
+
+
+def _world_facts(kb) -> set[str]:
+    from kb.terms import to_text
+    return {to_text(f) for f in kb.facts("world") if not (isinstance(f, Compound) and f.functor == "robot_pose")}
+
+
+def test_robot_greets_and_carries_out_a_grounded_command(office):
+    replies, s = _talk(office, ["go to the lab"])
+    s.kb.close()
+    assert replies[0] == GREETING
+    assert replies[1].startswith("I am in the lab")
+    assert s.sm.area_of(s.sim.x, s.sim.y) == "laboratory"
+
+
+def test_unknown_goal_asks_for_help_and_changes_nothing(office):
+    _, s = _talk(office, [])
+    before = _world_facts(s.kb)
+    reply = s.handle("go to the printer").reply
+    assert reply.startswith("I don't know where the printer is. Can you show me?")
+    assert _world_facts(s.kb) == before
+    assert s.run.in_state(State.HELP)
+    s.kb.close()
+
+
+def test_tagging_adds_the_object_to_kb_and_cell_map_and_go_to_works(office):
+    replies, s = _talk(office, TAG_PRINTER + ["yes", "go to the printer"])
+    kb = s.kb
+    assert replies[4].startswith("I see the laser dot")
+    assert replies[5] == "Is this the printer?"
+    assert "I added the printer (printer1)" in replies[6]
+    assert replies[7].startswith("I am at the printer")
+    assert kb.ask(term("instance_of", "printer1", "Printer"))
+    assert kb.ask(term("located_in", "printer1", "laboratory"))
+    cells = kb.query(term("cell", Var("I"), Var("B"), Var("A"), Var("O"), Var("D")))
+    assert any("printer1" in c["O"] for c in cells)
+    on_disk = json.loads((office / "cellmap.json").read_text())
+    assert "printer1" in json.dumps(on_disk)
+    assert "printer1" in (office / "tags.yaml").read_text()
+    pose = kb.query_one(term("object", "printer1", Var("P"), Var("_")))["P"]
+    assert math.hypot(pose.args[0] - 15.9, pose.args[1] - 4.2) < 0.2   # the scene's printer1
+    kb.close()
+
+
+def test_refused_confirmation_adds_nothing(office):
+    replies, s = _talk(office, TAG_PRINTER[:4])   # go, yes, walk, point: the robot stands by it
+    before = _world_facts(s.kb)
+    files = {n: (office / n).read_bytes() for n in ("tags.yaml", "cellmap.json")}
+    r1 = s.handle("this is the printer").reply
+    r2 = s.handle("no").reply
+    assert r1 == "Is this the printer?" and r2.startswith("All right: I do not add")
+    assert _world_facts(s.kb) == before
+    assert {n: (office / n).read_bytes() for n in files} == files
+    assert s.handle("go to the printer").reply.startswith("I don't know where the printer is")
+    s.kb.close()
+
+
+def test_naming_without_the_dot_asks_to_point_first(office):
+    replies, s = _talk(office, ["this is the printer", "yes"])
+    assert replies[1].startswith("Point at it with the laser first")
+    assert "printer1" not in _objects(s.kb)
+    s.kb.close()
+
+
+def test_grammar_sets_follow_the_plan_state(office):
+    from grammars.parser import Context
+    _, s = _talk(office, TAG_PRINTER[:4])
+    assert s.context() is Context.CATEGORIZATION
+    s.handle("this is the printer")
+    assert s.context() is Context.CONFIRMATION
+    s.handle("yes")
+    assert s.context() is Context.MOTION
+    s.kb.close()
+
+
+def test_follow_stop_go_on_and_turn_left(office):
+    replies, s = _talk(office, ["follow me", "stop", "go on", "go on", "turn left", "stop", "stop"])
+    assert replies[1:] == ["I am following you.", "Stopped.", "I am following you.", "I am following you already.",
+                           "Turning left.", "Stopped.", "I am standing still already."]
+    s.kb.close()
+
+
+def test_go_home_returns_to_the_home_pose(office):
+    replies, s = _talk(office, ["go to the lab", "go home"])
+    home = s.kb.query_one(term("home_pose", Var("P")))["P"]
+    assert replies[2] == "I am home."
+    assert math.hypot(s.sim.x - home.args[0], s.sim.y - home.args[1]) < 0.05
+    s.kb.close()
+
+
+def test_inspection_is_answered_from_the_kb_after_going_there(office):
+    replies, s = _talk(office, ["check whether the window in the corridor is open"])
+    assert replies[1].startswith("I am at the window") and replies[1].endswith("The window is closed.")
+    assert math.hypot(s.sim.x - 0.95, s.sim.y - 6.0) < 0.3
+    s.kb.close()
+
+
+def test_robot_pose_is_world_knowledge_and_the_next_run_starts_there(office):
+    _, s = _talk(office, ["go to the meeting room"])
+    where = (s.sim.x, s.sim.y)
+    s.kb.close()
+    kb = WorldKB.open(office)
+    stored = kb.query_one(term("robot_pose", Var("P")))["P"]
+    assert (stored.args[0], stored.args[1]) == pytest.approx(where, abs=1e-3)
+    again = RobotSession(kb)
+    assert (again.sim.x, again.sim.y) == pytest.approx(where, abs=1e-3)
+    kb.close()
+
+
+def test_moved_object_gets_new_facts_and_keeps_its_history(office):
+    _, s = _talk(office, TAG_PRINTER + ["yes"])
+    old = s.kb.query_one(term("object", "printer1", Var("P"), Var("_")))["P"]
+    reply = s.handle("the printer is now in the meeting room").reply
+    kb = s.kb
+    assert reply.startswith("Thanks: the printer is now in the meeting room")
+    assert kb.ask(term("located_in", "printer1", "meetingRoom"))
+    hist = kb.query(term("object_history", "printer1", Var("P"), Var("T")))
+    assert [h["P"] for h in hist] == [old] and hist[0]["T"] > 1.7e9
+    cells = kb.query(term("cell", Var("I"), Var("B"), Var("A"), Var("O"), Var("D")))
+    assert {c["A"] for c in cells if "printer1" in c["O"]} == {"meetingRoom"}
+    kb.close()
+
+
+def test_tagging_a_known_object_elsewhere_moves_it(office):
+    _, s = _talk(office, TAG_PRINTER + ["yes", "[moves printer1 to 24.0,3.5]", "go to the meeting room",
+                                        "follow me", "[walks to printer1]", "[points at printer1]"])
+    q = s.handle("this is the printer").reply
+    assert q.startswith("Is this the printer? I knew it in the lab")
+    assert "I moved the printer in the meeting room" in s.handle("yes").reply
+    new = s.kb.query_one(term("object", "printer1", Var("P"), Var("_")))["P"]
+    assert math.hypot(new.args[0] - 24.0, new.args[1] - 3.5) < 0.2
+    assert len(s.kb.query(term("object_history", "printer1", Var("P"), Var("T")))) == 1
+    assert len({a["O"] for a in s.kb.query(term("instance_of", Var("O"), "Printer"))}) == 1
+    s.kb.close()
+
+
+def test_an_indefinite_name_tags_a_new_instance(office):
+    _, s = _talk(office, TAG_PRINTER + ["yes", "follow me", "[walks to fireExtinguisher1]",
+                                        "[points at fireExtinguisher1]", "this is a fire extinguisher", "yes"])
+    assert s.kb.ask(term("instance_of", "fireExtinguisher1", "FireExtinguisher"))
+    assert s.kb.ask(term("property", "fireExtinguisher1", "color", "red"))   # inherited from the class
+    s.kb.close()
+
+
+def test_unknown_stage_direction_is_explained(office):
+    replies, s = _talk(office, ["[dances]", "[points at unicorn]"])
+    assert "stage direction" in replies[1] and "[walks to TARGET]" in replies[1]
+    assert "no object 'unicorn'" in replies[2]
+    s.kb.close()
+
+
+def test_pointing_from_another_room_asks_to_be_led_there(office):
+    replies, s = _talk(office, ["go to the phd room", "[points at printer1]"])
+    assert "Lead me there" in replies[2]
+    assert not s.run.in_state(State.TAGGING)
+    s.kb.close()
+
+
+def test_hostile_names_are_strange_names_not_code(office):
+    replies, s = _talk(office, ["go to the x), halt, (true"])
+    assert s.kb.ask(term("area", "corridor"))
+    assert replies[1]
+    s.kb.close()
+
+
+def test_derived_files_behind_the_kb_are_rebuilt_from_it(office):
+    _, s = _talk(office, TAG_PRINTER + ["yes"])
+    s.kb.close()
+    stale = (office / "tags.yaml").read_text().split("- name: printer1")[0]
+    (office / "tags.yaml").write_text(stale)           # as if killed before the files were rewritten
+    kb = WorldKB.open(office)
+    again = RobotSession(kb)
+    assert again.sm.tags.object("printer1") is not None
+    assert "printer1" in (office / "tags.yaml").read_text()
+    assert again.handle("go to the printer").reply.startswith("I am at the printer")
+    kb.close()
+
+
+def test_a_closed_question_is_answered_from_the_open_property(office):
+    replies, s = _talk(office, ["check whether the window in the corridor is closed"])
+    assert replies[1].endswith("The window is closed.")
+    s.kb.close()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(line=st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=60))
+def test_any_line_gets_a_reply_and_adds_no_object(office, line):
+    kb = WorldKB.open(office)
+    try:
+        s = RobotSession(kb)
+        before = _objects(kb)
+        turn = s.handle(line)
+        assert isinstance(turn.reply, str) and turn.reply
+        assert _objects(kb) == before
+    finally:
+        kb.close()
+
+
+def test_a_changed_plan_changes_the_behaviour_without_code(office):
+    from semmap.behaviour import DEFAULT_PLAN, parse_pnml
+    text = DEFAULT_PLAN.read_text().replace("<text>FollowMe</text>", "<text>LookBack</text>")
+    kb = WorldKB.open(office)
+    s = RobotSession(kb, plan=parse_pnml(text, "no-follow.pnml"))
+    s.start()
+    assert s.handle("follow me").reply == "I cannot do that now (FollowMe in Wait)."
+    assert s.sim.person is None
+    kb.close()
