@@ -44,6 +44,7 @@ __all__ = [
     "AmbiguousReferent",
     "ground",
     "ground_phrase",
+    "domain_hint",
     "normalise_phrase",
     "class_phrase",
     "symbol_phrase",
@@ -374,8 +375,14 @@ def _referent(kb: Any, element: str, phrase: str, symbol: str, cls: str | None =
     return Referent(element, phrase, symbol, cls, _pose(kb, symbol), _area(kb, symbol))
 
 
-def _hint(kb: Any, phrase: str, cls: str | None) -> str:
-    """The domain's hint for a missing referent: "printers are usually in an office"."""
+def domain_hint(kb: Any, phrase: str, cls: str | None = None) -> str:
+    """The domain's hint for a thing the world does not hold, or "".
+
+    Read from the nearest class with a ``typicalLocation`` (the domain only
+    hints; it never stands in for a world fact).
+
+    Examples: "printers are usually in an office or a printer area".
+    """
     cls = cls or _class_of_phrase(kb, phrase)
     if not cls:
         return ""
@@ -383,11 +390,11 @@ def _hint(kb: Any, phrase: str, cls: str | None) -> str:
     todo = [cls]
     while todo:
         c = todo.pop(0)
-        a = kb.query_one(term("class_property", c, "typicalLocation", Var("P")))
-        if a:
-            place = a["P"]
-            place = class_phrase(place) if isinstance(place, str) else str(getattr(place, "value", place))
-            return f"{_plural(class_phrase(cls))} are usually in {_article(place)}"
+        places = [a["P"] for a in kb.query(term("class_property", c, "typicalLocation", Var("P")))]
+        if places:
+            names = [class_phrase(p) if isinstance(p, str) else str(getattr(p, "value", p)) for p in places]
+            where = " or ".join(_article(n) for n in names)
+            return f"{_plural(class_phrase(cls))} are usually in {where}"
         for s in kb.query(term("subclass_of", c, Var("S"))):
             if isinstance(s["S"], str) and s["S"] not in seen:
                 seen.add(s["S"])
@@ -431,7 +438,7 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
         s = by_phrase[near[0]]
         return Grounding(frame, action, question=f"Do you mean the {near[0]}?", candidates=(s,),
                          element=element)
-    hint = _hint(kb, words, found.cls)
+    hint = domain_hint(kb, words, found.cls)
     where = "where" if not found.area else f"where in {_name(kb, found.area)}"
     if hint:
         question = f"I don't know any {words} here; {hint}: which one?"

@@ -792,8 +792,8 @@ class RobotSession:
 
 def _domain_hint(kb: Any, phrase: str) -> str:
     """The domain's hint for an unknown thing: "printers are usually in an office"."""
-    from kb.grounding import _class_of_phrase, _hint  # the language part's own hint
+    from kb.grounding import domain_hint  # the language part's own hint
     try:
-        return _hint(kb, phrase, _class_of_phrase(kb, phrase))
+        return domain_hint(kb, phrase)
     except SemmapError:
         return ""
