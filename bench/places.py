@@ -10,10 +10,13 @@ with synthetic, category-textured frames.  Prints:
    320 px, the default) against the baseline of SIFT on the full frame;
 3. ANG build time for a 10,000-frame trajectory (precomputed histograms and
    margins), against the baseline of the TM alone;
-4. ANG checks: edges only between physically adjacent rooms, same-label
-   rooms split (no place spans two rooms), places per room;
+4. ANG checks against the plan's ground truth (used only to score): edges
+   only between physically adjacent rooms, doors crossed that have an edge,
+   no place spanning two rooms (under 80 % of its vertices in one), rooms
+   found, same-label rooms each their own place, places with a wrong label;
 5. route query time, against the baseline of the place-level Dijkstra alone;
-6. localisation accuracy (summed L2 as in the paper vs mean L2).
+6. localisation accuracy (summed L2 as in the paper vs mean L2);
+7. the ANG checks again on a second plan, office_a (27 rooms; a 20-leg tour).
 
 Ends with one JSON line of all figures.  Run: .venv/bin/python bench/places.py
 """
@@ -45,7 +48,7 @@ def main() -> None:
     print(f"map Freiburg52_scan: {len(plan.room_ids)} rooms, categories {sorted(set(plan.categories.values()))} (SYNTHETIC frames)")
 
     # 1. cross-validated classification --------------------------------------------------
-    train = plan_tour(plan, step=0.4, seed=1)
+    train = plan_tour(plan, step=0.5, seed=1)
     render = SceneRenderer(plan, SIZE, seed=1)
     ext = SiftExtractor()
     t0 = time.perf_counter()
@@ -127,29 +130,9 @@ def main() -> None:
     print(f"ANG build for {n_long} frames: {t_build:.2f} s (goal <= 5 s); baseline TM alone {t_tm:.3f} s; ratio {t_build / max(t_tm, 1e-9):.1f}")
     print(f"graph of the {len(tour)}-frame tour (every frame recognised): {len(b.topological_map)} TM vertices, {len(b.vertices)} LSTM vertices, {len(ang.places)} places, T_ed = {ang.t_ed:.2f} m")
 
-    adjacent = room_adjacency(plan)
-    room_of = {}
-    spans = 0
+    out.update(ang_checks(plan, b, ang, tour, "Freiburg52_scan"))
     for p in ang.places:
-        rooms = [plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]
-        vals, counts = np.unique(rooms, return_counts=True)
-        room_of[p.name] = int(vals[np.argmax(counts)])
-        spans += len(vals) > 1
-    bad_edges = [(a, c) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent]
-    per_room = {r: sum(1 for v in room_of.values() if v == r) for r in plan.room_ids}
-    found = sum(1 for r in plan.room_ids if per_room[r] >= 1)
-    same_label_rooms = [r for r in plan.room_ids if list(plan.categories.values()).count(plan.categories[r]) > 1]
-    # Same-label rooms split correctly: each has a place of its own label, and no place of that label spans two of them.
-    own = {r: [n for n, v in room_of.items() if v == r and ang.place(n).label == plan.categories[r]] for r in same_label_rooms}
-    split_ok = all(own[r] for r in same_label_rooms) and len({n for r in same_label_rooms for n in own[r]}) == sum(len(own[r]) for r in same_label_rooms)
-    out.update(ang_edges=len(ang.transitions), ang_edges_between_non_adjacent_rooms=len(bad_edges), places_spanning_two_rooms=spans,
-               rooms_found=found, rooms_total=len(plan.room_ids), rooms_split_into_several_places=sum(1 for v in per_room.values() if v > 1),
-               same_label_rooms_split_correctly=bool(split_ok))
-    print(f"ANG check: {len(bad_edges)} of {len(ang.transitions)} edges join rooms that are not physically adjacent {bad_edges if bad_edges else ''}")
-    print(f"ANG check: {found}/{len(plan.room_ids)} rooms found, {spans} places span two rooms, {out['rooms_split_into_several_places']} rooms split into several places")
-    print(f"ANG check: same-label rooms {sorted(plan.categories[r] + str(r) for r in same_label_rooms)} each their own place: {split_ok}")
-    for p in ang.places:
-        print(f"  {p.name:14s} room {room_of[p.name]:2d} ({plan.categories[room_of[p.name]]}), {len(p.vertices)} vertices")
+        print(f"  {p.name:14s} {len(p.vertices):3d} vertices")
 
     # 5. route queries ---------------------------------------------------------------------
     names = [p.name for p in ang.places]
@@ -172,9 +155,11 @@ def main() -> None:
     out.update(route_ms=round(1000 * t_route, 3), route_dijkstra_only_ms=round(1000 * t_dij, 3), routes_found=len(ok), route_pairs=len(pairs))
     print(f"route query: {1000 * t_route:.2f} ms (goal <= 5 ms) over {len(pairs)} pairs ({len(ok)} connected); baseline place-level Dijkstra alone {1000 * t_dij:.3f} ms; ratio {t_route / max(t_dij, 1e-12):.1f}")
 
+    room_of = {p.name: int(np.bincount([plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]).argmax()) for p in ang.places}
+
     # 6. localisation ------------------------------------------------------------------------
     probe = SceneRenderer(plan, SIZE, seed=9)
-    idx = range(0, len(tour), 3)
+    idx = range(0, len(tour), 6)
     hits = {"sum": 0, "mean": 0}
     n = 0
     for i in idx:
@@ -187,7 +172,64 @@ def main() -> None:
                 pass
     out.update(localisation_accuracy_sum=round(100 * hits["sum"] / n, 2), localisation_accuracy_mean=round(100 * hits["mean"] / n, 2))
     print(f"localisation (right room) over {n} new frames: summed L2 (paper) {100 * hits['sum'] / n:.1f} %, baseline mean L2 {100 * hits['mean'] / n:.1f} %")
+
+    # 7. ANG checks on a second floor plan (office_a: 27 rooms; the tour's first 20 legs) ---------
+    plan2 = floor_plan_from_images(ROOMS / "office_a.png", ROOMS / "office_a_gt_segmentation.png", seed=1)
+    train2 = plan_tour(plan2, step=0.6, seed=1, wander=0)
+    r2 = SceneRenderer(plan2, SIZE, seed=1)
+    model2 = PlaceModel.train((r2.render(p, r, i) for i, (p, r) in enumerate(zip(train2.poses, train2.rooms))),
+                              [plan2.categories[int(r)] for r in train2.rooms], n_words=100, method=VocabularyMethod.NEURAL_GAS, C=100, extractor=SiftExtractor())
+    tour2 = plan_tour(plan2, step=0.2, seed=0, wander=0, max_rooms=20)
+    t2 = SceneRenderer(plan2, SIZE, seed=2)
+    recs2 = [model2.recognise(t2.render(p, r, i)) for i, (p, r) in enumerate(zip(tour2.poses, tour2.rooms))]
+    acc2 = 100 * float(np.mean([r.label == plan2.categories[int(t)] for r, t in zip(recs2, tour2.rooms)]))
+    print(f"map office_a: {len(plan2.room_ids)} rooms, {len(train2)} training frames, tour of {len(tour2)} frames through {len(set(tour2.rooms.tolist()))} rooms, frame accuracy {acc2:.2f} %")
+    b2 = PlaceGraphBuilder(model2.classes, PlaceGraphParams())
+    b2.add_many(tour2.poses, np.stack([r.histogram for r in recs2]), np.stack([r.margins for r in recs2]))
+    b2.flush()
+    ang2 = b2.ang()
+    print(f"graph: {len(b2.vertices)} LSTM vertices, {len(ang2.places)} places, T_ed = {ang2.t_ed:.2f} m")
+    out["office_a_frame_accuracy"] = round(acc2, 2)
+    out.update(ang_checks(plan2, b2, ang2, tour2, "office_a"))
     print(json.dumps(out))
+
+
+def ang_checks(plan, b, ang, tour, name: str) -> dict:
+    """The ANG against the floor plan's ground truth (used only here, never in building)."""
+    adjacent = room_adjacency(plan)
+    visited = sorted(set(int(r) for r in tour.rooms))
+    room_of, purity = {}, {}
+    for p in ang.places:
+        rooms = [plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]
+        vals, counts = np.unique(rooms, return_counts=True)
+        room_of[p.name] = int(vals[np.argmax(counts)])
+        purity[p.name] = float(counts.max() / counts.sum())
+    # A vertex made in a doorway may fall in the next room; a place "spans two rooms" when
+    # under 80 % of its vertices are in its main room.
+    spans = [n for n, q in purity.items() if q < 0.8]
+    bad = sorted({tuple(sorted((a, c))) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent})
+    crossed = {frozenset((int(a), int(c))) for a, c in zip(tour.rooms[:-1], tour.rooms[1:]) if a != c}
+    linked = {frozenset((room_of[a], room_of[c])) for (a, c) in ang.transitions}
+    per_room = {r: [n for n, v in room_of.items() if v == r] for r in visited}
+    wrong_label = [n for n in room_of if ang.place(n).label != plan.categories[room_of[n]]]
+    same = [r for r in visited if sum(plan.categories[q] == plan.categories[r] for q in visited) > 1]
+    own = {r: [n for n in per_room[r] if ang.place(n).label == plan.categories[r]] for r in same}
+    split_ok = all(len(own[r]) >= 1 for r in same) and not any(n in spans for r in same for n in own[r])
+    res = {
+        f"{name}_places": len(ang.places), f"{name}_ang_edges": len({frozenset(k) for k in ang.transitions}),
+        f"{name}_edges_between_non_adjacent_rooms": len(bad), f"{name}_doors_crossed": len(crossed),
+        f"{name}_doors_crossed_with_an_edge": len(crossed & linked), f"{name}_places_spanning_two_rooms": len(spans),
+        f"{name}_rooms_found": sum(1 for r in visited if per_room[r]), f"{name}_rooms_visited": len(visited),
+        f"{name}_rooms_split_into_several_places": sum(1 for r in visited if len(per_room[r]) > 1),
+        f"{name}_places_with_a_wrong_label": len(wrong_label), f"{name}_same_label_rooms_split_correctly": bool(split_ok),
+        f"{name}_mean_place_purity": round(float(np.mean(list(purity.values()))), 3),
+    }
+    print(f"ANG check {name}: {len(bad)} of {res[name + '_ang_edges']} edges join rooms that are not physically adjacent {bad if bad else ''}")
+    print(f"ANG check {name}: {len(crossed & linked)}/{len(crossed)} doors the robot crossed have an edge")
+    print(f"ANG check {name}: {res[name + '_rooms_found']}/{len(visited)} visited rooms found; {len(spans)} places span two rooms {spans if spans else ''}; "
+          f"{res[name + '_rooms_split_into_several_places']} rooms split into several places; {len(wrong_label)} places with a wrong label {wrong_label if wrong_label else ''}")
+    print(f"ANG check {name}: same-label rooms {sorted(plan.categories[r] + str(r) for r in same)} each their own place: {split_ok}")
+    return res
 
 
 if __name__ == "__main__":

@@ -16,7 +16,14 @@ fact                                                 meaning
 ``label(office1, office)``                           the category's words, so "go to the
                                                      office" grounds through the places
                                                      (several offices: the user is asked
-                                                     which)
+                                                     which); left out when the world
+                                                     already calls something else so
+                                                     (an area ``laboratory``): world
+                                                     names win
+``in_area(office1, phdRoom)``                        in a world with a cell map: the area
+                                                     of the cells holding most of the
+                                                     place's vertices, so the robot can
+                                                     ask "the one in the phd room?"
 ===================================================  ===================================
 """
 
@@ -37,13 +44,23 @@ PLACE_PATTERNS = (
 )
 
 
-def place_facts(ang: AugmentedNavigationGraph) -> list[Compound]:
-    """place/2, label/2, place_vertex/3 and place_transition/3 of every place and edge."""
+def place_facts(ang: AugmentedNavigationGraph, taken: frozenset[str] = frozenset(), areas: dict[str, str] | None = None) -> list[Compound]:
+    """place/2, label/2, place_vertex/3, place_transition/3 (and in_area/2) of every place and edge.
+
+    Args:
+        ang: the augmented navigation graph.
+        taken: phrases the world already uses for something else; a place's
+            category phrase in it is not asserted as the place's label.
+        areas: place name -> the world area it lies in (in_area/2 facts).
+    """
     out: list[Compound] = []
     for p in ang.places:
         out.append(term("place", p.name, p.label))
         out.append(term("label", p.name, place_phrase(p.name)))
-        out.append(term("label", p.name, place_phrase(p.label)))
+        if place_phrase(p.label) not in taken:
+            out.append(term("label", p.name, place_phrase(p.label)))
+        if areas and areas.get(p.name):
+            out.append(term("in_area", p.name, areas[p.name]))
         for v in p.vertices:
             vx = ang.vertices[v]
             out.append(term("place_vertex", p.name, int(v), term("pose", round(vx.x, 3), round(vx.y, 3), 0.0)))
@@ -65,13 +82,53 @@ def store_places(kb, ang: AugmentedNavigationGraph) -> int:
     Returns:
         the number of facts asserted.
     """
-    facts = place_facts(ang)
     old = {a["P"] for a in kb.query(term("place", Var("P"), Var("L")))}
+    facts = place_facts(ang, _taken_phrases(kb, old), _areas_of_places(kb, ang))
     with kb.transaction():
         for name in sorted(old):
             kb.retract_all(term("label", name, Var("_")))
+            kb.retract_all(term("in_area", name, Var("_")))
         for pattern in PLACE_PATTERNS:
             kb.retract_all(pattern)
         for f in facts:
             kb.assert_(f)
     return len(facts)
+
+
+def _taken_phrases(kb, places: set[str]) -> frozenset[str]:
+    """The words the world already uses for its areas and objects (their labels and names)."""
+    taken = set()
+    for a in kb.query(term("label", Var("S"), Var("P"))):
+        text = getattr(a["P"], "value", a["P"])
+        if a["S"] not in places and isinstance(text, str):
+            taken.add(" ".join(text.lower().split()))
+    for a in kb.query(term("area", Var("A"))):
+        if isinstance(a["A"], str):
+            taken.add(place_phrase(a["A"]))
+    for a in kb.query(term("object", Var("O"), Var("_P"), Var("_Q"))):
+        if isinstance(a["O"], str):
+            taken.add(place_phrase(a["O"]))
+    return frozenset(taken)
+
+
+def _areas_of_places(kb, ang: AugmentedNavigationGraph) -> dict[str, str]:
+    """Place -> the area of the cell map holding most of its vertices (none without a cell map)."""
+    boxes = []
+    for a in kb.query(term("cell", Var("_I"), Var("B"), Var("A"), Var("_O"), Var("_D"))):
+        box, area = a["B"], a["A"]
+        if isinstance(area, str) and area and isinstance(box, Compound) and len(box.args) == 4:
+            boxes.append((tuple(float(v) for v in box.args), area))
+    if not boxes:
+        return {}
+    out = {}
+    for p in ang.places:
+        votes: dict[str, int] = {}
+        for v in p.vertices:
+            x, y = ang.vertices[v].x, ang.vertices[v].y
+            for (x0, y0, x1, y1), area in boxes:
+                if x0 <= x < x1 and y0 <= y < y1:
+                    votes[area] = votes.get(area, 0) + 1
+                    break
+        if votes:
+            out[p.name] = max(sorted(votes), key=lambda k: votes[k])
+    return out

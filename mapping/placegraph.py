@@ -14,17 +14,22 @@ keeps, as the robot moves:
   frame's own label.  Frames are processed w/2 frames late so the window is
   whole;
 * the **temporal adjacency matrix** (TAM): each frame is associated with an
-  LSTM vertex (the new one, or the one of least histogram distance among the
-  vertices near the robot, preferring those of the frame's voted label), and
-  ``T[v(t-1), v(t)]`` counts the transition (first-order Markov model).  It
-  grows by a row and a column with each vertex.
+  LSTM vertex: the new one, or the one of least histogram distance among the
+  vertices of the frame's voted label within ``assoc_radius`` of the robot;
+  when there is none, the robot is still at the vertex of the previous frame
+  if that is within ``assoc_radius`` (a misrecognised frame never jumps to a
+  vertex of another label behind a wall), else at no vertex.
+  ``T[v(t-1), v(t)]`` counts the transition (first-order Markov model) when
+  the two vertices are also spatially close (``assoc_radius + t_delta``); the
+  matrix grows by a row and a column with each vertex.
 
 :meth:`PlaceGraphBuilder.ang` recalls the **augmented navigation graph** at
 any moment: LSTM vertices are grouped by label; each group is split into
 places by the minimal spanning tree of the vertex coordinates, cutting every
 edge longer than the adaptive threshold ``T_ed`` (the upper outlier fence,
 Q3 + k IQR, of the distribution of MST edge lengths, never below
-``min_split``); places are named ``label1``, ``label2``, ... in the order they
+``min_split``); a place lying entirely within ``absorb_reach`` (T_delta) of
+a place it has transitions with is absorbed by it; places are named ``label1``, ``label2``, ... in the order they
 were first seen; the edge weight between places i and j is eq. (4),
 ``e_ij = sum_{a in i, b in j} T(a, b) / sum T``, and zero-weight edges are
 dropped.  :meth:`AugmentedNavigationGraph.route` plans a go-to (Dijkstra on
@@ -77,6 +82,11 @@ class PlaceGraphParams:
         fence_k: k in the outlier fence Q3 + k IQR that sets T_ed.
         min_split: T_ed is never below this (metres): vertices closer than it
             always stay in one place.
+        absorb_reach: a place all of whose vertices lie within this distance
+            (metres) of a place it is linked with in the TAM is absorbed by
+            that place (0: never).  Default T_delta: the topological map does
+            not resolve places closer than its vertex spacing, so such a
+            place is a patch of misrecognised frames inside its neighbour.
     """
 
     t_delta: float = 1.0
@@ -85,6 +95,7 @@ class PlaceGraphParams:
     assoc_radius: float = 2.5
     fence_k: float = 1.5
     min_split: float = 2.5
+    absorb_reach: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
@@ -94,6 +105,10 @@ class PlaceGraphParams:
             raise PlaceError(f"place graph: the vote window w must be an odd number >= 1, got {self.window}")
         if self.fence_k < 0:
             raise PlaceError(f"place graph: fence_k must be >= 0, got {self.fence_k}")
+        if self.absorb_reach is None:
+            object.__setattr__(self, "absorb_reach", float(self.t_delta))
+        elif self.absorb_reach < 0:
+            raise PlaceError(f"place graph: absorb_reach must be >= 0, got {self.absorb_reach}")
 
 
 @dataclass(frozen=True)
@@ -303,8 +318,18 @@ class PlaceGraphBuilder:
             v = self._associate(x, y, d2, label)
         else:
             v = -1
+        if v < 0 and self._previous is not None and self._previous >= 0:
+            # No vertex of the voted label near: the robot is still where it last was, if that
+            # vertex is still near; otherwise it has left every vertex behind and the chain breaks.
+            px, py = self._xy[self._previous]
+            if (px - x) ** 2 + (py - y) ** 2 <= p.assoc_radius**2:
+                v = self._previous
         if self._previous is not None and self._previous >= 0 and v >= 0:
-            self._tam[self._previous, v] += 1.0
+            # A transition joins temporally consecutive vertices that are also spatially close:
+            # after a gap in the trajectory the chain starts again.
+            px, py = self._xy[self._previous]
+            if (px - x) ** 2 + (py - y) ** 2 <= (p.assoc_radius + p.t_delta) ** 2:
+                self._tam[self._previous, v] += 1.0
         self._previous = v
         self.associations.append(v)
         self.frame_labels.append(label)
@@ -335,10 +360,10 @@ class PlaceGraphBuilder:
         n = self._n_vertices
         r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
         near = np.flatnonzero(r2 <= self.params.assoc_radius**2)
-        if near.size == 0:
-            near = np.arange(n)  # nothing close: the robot is where only appearance can tell
-        same = [i for i in near if self.vertices[i].label == label]
-        pool = np.asarray(same) if same else near
+        same = [i for i in near.tolist() if self.vertices[i].label == label]
+        if not same:
+            return -1
+        pool = np.asarray(same)
         return int(pool[np.argmin(d2[pool])])
 
     # ------------------------------------------------------------------ output
@@ -359,7 +384,7 @@ class PlaceGraphBuilder:
             tmp,
             format=np.asarray(_STATE_FORMAT),
             classes=np.asarray(self.classes, dtype=str),
-            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split]),
+            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach]),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
             lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
@@ -388,8 +413,10 @@ class PlaceGraphBuilder:
                 if "format" not in z or str(z["format"]) != _STATE_FORMAT:
                     raise PlaceError(f"{path}: not a semmap place graph (format {_STATE_FORMAT!r} expected)")
                 classes = [str(c) for c in z["classes"]]
-                t_delta, t_lstm, window, radius, k, split = (float(v) for v in z["params"])
-                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split))
+                values = [float(v) for v in z["params"]]
+                t_delta, t_lstm, window, radius, k, split = values[:6]
+                reach = values[6] if len(values) > 6 else None  # files written before absorb_reach
+                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))
@@ -469,11 +496,11 @@ class AugmentedNavigationGraph:
             keep = w <= t_ed
             for comp in _components(len(idx), a[keep], b[keep]):
                 parts.append(sorted(idx[k] for k in comp))
-        parts.sort(key=lambda p: p[0])
+        labelled = _absorb([(labels[p[0]], p) for p in parts], xy, tam, params.absorb_reach)
+        labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
-        for p in parts:
-            lab = labels[p[0]]
+        for lab, p in labelled:
             count[lab] = count.get(lab, 0) + 1
             places.append(Place(f"{lab}{count[lab]}", lab, tuple(p)))
         total = float(tam.sum())
@@ -492,18 +519,25 @@ class AugmentedNavigationGraph:
     # ------------------------------------------------------------------ queries
 
     def place(self, name: str) -> Place:
-        """The place called ``name``, or its phrase (``'office 1'``).
+        """The place called ``name``, its phrase (``'office 1'``), or its label when only one place has it.
 
         Raises:
-            PlaceError: no such place (the message lists the known ones).
+            PlaceError: no such place, or a label that several places share
+                (the message lists the candidates or the known places).
         """
         p = self._by_name.get(name)
-        if p is None:
-            for q in self.places:
-                if place_phrase(q.name) == name.strip().lower():
-                    return q
-            raise PlaceError(f"unknown place {name!r}; known places: {', '.join(self._by_name) or 'none'}")
-        return p
+        if p is not None:
+            return p
+        words = " ".join(name.strip().lower().split())
+        for q in self.places:
+            if place_phrase(q.name) == words:
+                return q
+        of_label = [q for q in self.places if q.label == name or place_phrase(q.label) == words]
+        if len(of_label) == 1:
+            return of_label[0]
+        if of_label:
+            raise PlaceError(f"{name!r} is ambiguous: say which of {', '.join(q.name for q in of_label)}")
+        raise PlaceError(f"unknown place {name!r}; known places: {', '.join(self._by_name) or 'none'}")
 
     def place_of_vertex(self, vertex: int) -> Place:
         """The place that holds LSTM vertex ``vertex``."""
@@ -668,6 +702,45 @@ def _outlier_fence(lengths: np.ndarray, k: float, floor: float) -> float:
         return float(floor)
     q1, q3 = np.percentile(lengths, [25, 75])
     return float(max(q3 + k * (q3 - q1), floor))
+
+
+def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray, reach: float) -> list[tuple[str, list[int]]]:
+    """Merge each place that lies within ``reach`` of a TAM-linked place into it.
+
+    A place P is absorbed by a place Q it has a transition with (either way)
+    when every vertex of P is within ``reach`` of some vertex of Q.  Smallest
+    places are examined first, one merge at a time, until none is left; P
+    joins the Q it lies closest to, and the merged place has Q's label.
+    Parts are (label, vertices); vertices stay ascending.
+    """
+    if reach <= 0 or len(parts) < 2:
+        return parts
+    labels = [lab for lab, _ in parts]
+    parts = [list(p) for _, p in parts]
+    while True:
+        n = len(parts)
+        member = np.zeros((n, tam.shape[0]))
+        for i, p in enumerate(parts):
+            member[i, p] = 1.0
+        flow = member @ tam @ member.T
+        linked = (flow + flow.T) > 0
+        merged = False
+        for i in sorted(range(n), key=lambda k: (len(parts[k]), parts[k][0])):
+            best, far = -1, reach
+            for j in np.flatnonzero(linked[i]).tolist():
+                if j == i:
+                    continue
+                q = xy[parts[j]]
+                d = max(float(np.hypot(*(q - xy[v]).T).min()) for v in parts[i])
+                if d <= far:
+                    best, far = j, d
+            if best >= 0:
+                parts[best] = sorted(parts[best] + parts[i])
+                del parts[i], labels[i]
+                merged = True
+                break
+        if not merged:
+            return list(zip(labels, parts))
 
 
 def _components(n: int, a: np.ndarray, b: np.ndarray) -> list[list[int]]:

@@ -190,15 +190,17 @@ def floor_plan_from_rooms(
     names: Sequence[str],
     resolution: float,
     origin: Sequence[float] = (0.0, 0.0),
+    categories: Mapping[str, str] | None = None,
 ) -> FloorPlan:
     """A floor plan from a room map (label i = ``names[i-1]``), e.g. a world's areas.
 
-    A room's category is its name without trailing digits (``office2`` -> ``office``).
+    A room's category is ``categories[name]`` when given, else its name
+    without trailing digits (``office2`` -> ``office``).
     """
     cats = {}
     for i, name in enumerate(names, start=1):
-        base = name.rstrip("0123456789") or name
-        cats[i] = base
+        given = (categories or {}).get(name)
+        cats[i] = given if given else (name.rstrip("0123456789") or name)
     rooms = np.where(np.isin(labels, list(cats)), labels, 0).astype(np.int32)
     return FloorPlan(free=np.asarray(free, bool), rooms=rooms, resolution=float(resolution), origin=(float(origin[0]), float(origin[1])), categories=cats)
 

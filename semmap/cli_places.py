@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kb.terms import Var, term
 from mapping.placefacts import store_places
 from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
 from mapping.placerender import render_places, save_places_picture
@@ -41,7 +42,7 @@ from perception.placesynth import (
 )
 from semmap.cli_common import add_world_option, open_world, print_json, world_path
 
-__all__ = ["register", "cmd_build", "cmd_route", "MODEL_FILE", "GRAPH_FILE", "MAP_FILE", "PICTURE_FILE"]
+__all__ = ["register", "cmd_build", "cmd_route", "area_categories", "MODEL_FILE", "GRAPH_FILE", "MAP_FILE", "PICTURE_FILE"]
 
 MODEL_FILE = "places_model.npz"
 GRAPH_FILE = "places_graph.npz"
@@ -62,7 +63,7 @@ def register(subparsers) -> None:
     b.add_argument("--map", metavar="PNG", help="with --generate: a plain floor-plan image (255 free)")
     b.add_argument("--rooms", metavar="PNG", help="with --generate and --map: the same plan with every doorway closed by a black line")
     b.add_argument("--resolution", type=float, default=0.05, metavar="M", help="metres per pixel of --map (default 0.05)")
-    b.add_argument("--categories", metavar="A,B,...", help="place categories for --map rooms; the first goes to the hub room (default: corridor,office,...)")
+    b.add_argument("--categories", metavar="A,B,...", help="place categories (default: corridor,office,...): --map rooms draw from them (the first goes to the hub room); a world area gets its nearest class among them (phdRoom is an Office: office)")
     b.add_argument("--step", type=float, default=0.1, metavar="M", help="with --generate: metres between frames (default 0.1)")
     b.add_argument("--size", default="640x480", metavar="WxH", help="with --generate: frame size (default 640x480)")
     b.add_argument("--seed", type=int, default=0, help="with --generate: random seed (default 0)")
@@ -103,7 +104,25 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def _plan(args: argparse.Namespace, world: Path) -> FloorPlan:
+def area_categories(kb, areas: list[str], categories: list[str]) -> dict[str, str]:
+    """The place category of each area: its nearest class (``isa/2``) that is a category.
+
+    ``phdRoom`` is a ``PhdRoom``, which is an ``Office``: with the default
+    categories its category is ``office``.  An area none of whose classes is
+    a category keeps its own name without trailing digits.
+    """
+    wanted = {c.lower(): c for c in categories}
+    out = {}
+    for area in areas:
+        for answer in kb.query(term("isa", area, Var("C"))):  # nearest class first
+            cls = answer["C"]
+            if isinstance(cls, str) and cls.lower() in wanted:
+                out[area] = wanted[cls.lower()]
+                break
+    return out
+
+
+def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
     cats = [c.strip() for c in args.categories.split(",") if c.strip()] if args.categories else list(DEFAULT_CATEGORIES)
     if args.map:
         if not args.rooms:
@@ -114,18 +133,21 @@ def _plan(args: argparse.Namespace, world: Path) -> FloorPlan:
     from semmap.cli_mapping import load_world_map
 
     sm = load_world_map(world)
-    return floor_plan_from_rooms(sm.map.free, sm.rooms.labels, sm.rooms.names, sm.map.resolution, sm.map.origin[:2])
+    names = list(sm.rooms.names)
+    by_class = area_categories(kb, names, cats) if kb is not None else {}
+    return floor_plan_from_rooms(sm.map.free, sm.rooms.labels, names, sm.map.resolution, sm.map.origin[:2], by_class)
 
 
-def _generate(args: argparse.Namespace, world: Path, out: Path) -> FloorPlan:
+def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> FloorPlan:
     if out.exists() and any(out.iterdir()):
         raise PlaceError(f"{out} already exists and is not empty: --generate writes a new trajectory there")
     size = _size(args.size)
-    plan = _plan(args, world)
+    plan = _plan(args, world, kb)
     _say(f"generating a trajectory through {len(plan.room_ids)} rooms into {out}")
     tour = plan_tour(plan, step=args.step, seed=args.seed)
     write_trajectory(out, tour, SceneRenderer(plan, size, seed=args.seed, world_seed=args.seed))
-    train = plan_tour(plan, step=args.step * 4, seed=args.seed + 1)
+    # Rooms are short detours off the corridor: more wandering in each gives every category its share.
+    train = plan_tour(plan, step=args.step * 2, seed=args.seed + 1, wander=5)
     write_trajectory(out / "train", train, SceneRenderer(plan, size, seed=args.seed + 1, world_seed=args.seed))
     return plan
 
@@ -146,7 +168,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     try:
         params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window)
         traj_path = Path(args.trajectory)
-        plan = _generate(args, world, traj_path) if args.generate else None
+        plan = _generate(args, world, traj_path, kb) if args.generate else None
         traj = read_trajectory(traj_path)
         model, trained = None, False
         if args.train:

@@ -6,6 +6,8 @@ import json
 
 import pytest
 
+from kb.terms import Var, term
+
 from semmap.cli import main
 
 
@@ -48,3 +50,64 @@ def test_build_of_a_missing_trajectory_exits_2_and_leaves_the_world(built_world,
     assert main(["places", "-w", str(built_world), "build", str(tmp_path / "none")]) == 2
     assert "no such trajectory file" in capsys.readouterr().err
     assert {p.name: p.stat().st_mtime_ns for p in built_world.iterdir()} == before
+
+
+def test_go_to_the_corridor_grounds_through_the_place_facts(built_world):
+    from grammars.parser import parse
+    from kb.grounding import ground
+    from kb.store import WorldKB
+
+    kb = WorldKB.open(built_world)
+    try:
+        g = ground(kb, parse("go to the corridor")[0])
+        assert g.grounded and g.referents[0].symbol == "corridor1"
+        first = kb.query(term("place_vertex", "corridor1", Var("_I"), Var("P")))[0]["P"]
+        assert g.referents[0].pose == first
+    finally:
+        kb.close()
+
+
+@pytest.fixture(scope="module")
+def office_world(tmp_path_factory):
+    root = tmp_path_factory.mktemp("office")
+    world = root / "w"
+    assert main(["init", "-w", str(world), "--example", "office"]) == 0
+    rc = main(["places", "-w", str(world), "build", str(root / "traj"), "--generate",
+               "--size", "160x120", "--step", "0.3", "--words", "60", "--method", "kmeans", "--window", "5"])
+    assert rc == 0
+    return world
+
+
+def test_generate_on_the_office_example_names_places_by_their_areas_classes(office_world, capsys):
+    assert main(["query", "-w", str(office_world), "place(P, L)", "--json"]) == 0
+    labels = {a["L"] for a in json.loads(capsys.readouterr().out)}
+    # phdRoom and professorOffice are Offices in the ontology: their places are offices.
+    assert {"corridor", "office", "laboratory"} <= labels and "phdRoom" not in labels
+
+
+def test_route_from_office1_to_the_laboratory_goes_through_the_corridor(office_world, capsys):
+    assert main(["places", "-w", str(office_world), "route", "office1", "laboratory", "--json"]) == 0
+    route = json.loads(capsys.readouterr().out)
+    assert route["places"][0] == "office1" and route["places"][-1].startswith("laboratory")
+    assert route["places"][1].startswith("corridor")
+
+
+def test_office_places_lie_in_the_world_areas(office_world, capsys):
+    assert main(["query", "-w", str(office_world), "place(P, laboratory), in_area(P, A)", "--json"]) == 0
+    assert {a["A"] for a in json.loads(capsys.readouterr().out)} == {"laboratory"}
+
+
+def test_go_to_the_office_grounds_to_an_office_place_in_the_office_world(office_world):
+    from grammars.parser import parse
+    from kb.grounding import ground
+    from kb.store import WorldKB
+
+    kb = WorldKB.open(office_world)
+    try:
+        g = ground(kb, parse("go to the office 1")[0])
+        assert g.grounded and g.referents[0].symbol == "office1"
+        assert g.goal == term("position", "office1", Var("Pose"))
+        # "the laboratory" is the world's own area: world names win over place categories.
+        assert ground(kb, parse("go to the laboratory")[0]).referents[0].symbol == "laboratory"
+    finally:
+        kb.close()

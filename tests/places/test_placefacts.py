@@ -37,3 +37,18 @@ def test_storing_again_replaces_the_old_places_and_their_labels(world):
     assert [a["P"] for a in world.query(term("place", Var("P"), Var("L")))] == ["kitchen1"]
     assert not world.ask(term("label", "office1", Var("W")))
     assert world.ask(term("label", "desk7", "desk"))
+
+
+def test_a_category_the_world_already_names_is_not_given_to_the_place(world):
+    world.assert_(term("area", "office"))
+    store_places(world, _ang())
+    assert world.ask(term("label", "corridor1", "corridor"))
+    assert not world.ask(term("label", "office1", "office"))
+    assert world.ask(term("label", "office1", "office 1"))
+
+
+def test_places_are_put_in_the_area_of_the_cells_holding_their_vertices(world):
+    world.assert_(term("cell", "c1", term("box", 6.0, -1.0, 10.0, 1.0), "phdRoom", [], term("doors", "false", "false", "false", "false")))
+    store_places(world, _ang())
+    assert world.query_one(term("in_area", "office1", Var("A")))["A"] == "phdRoom"
+    assert not world.ask(term("in_area", "office2", Var("_")))

@@ -107,10 +107,77 @@ def test_frame_close_to_a_stored_histogram_adds_no_vertex():
     assert [v.frame for v in b.vertices] == [0, 2]
 
 
-def test_tam_counts_one_transition_per_frame_pair(built):
+def test_tam_counts_one_transition_per_pair_of_consecutive_associated_frames(built):
     b, _, H, _ = built
     assert b.tam.shape == (len(b.vertices),) * 2
-    assert b.tam.sum() == len(H) - 1
+    a = np.asarray(b.associations)
+    assert len(a) == len(H)
+    assert b.tam.sum() == np.sum((a[:-1] >= 0) & (a[1:] >= 0))
+
+
+def _feed(b, frames):
+    for pose, hist, label in frames:
+        h = np.zeros(4)
+        h[hist] = 1.0
+        m = -np.ones(len(b.classes))
+        m[b.classes.index(label)] = 1.0
+        b.add(pose, h, m)
+    b.flush()
+
+
+def test_a_misrecognised_frame_does_not_jump_to_a_vertex_behind_a_wall():
+    # A kitchen vertex 2 m away (behind a wall); then corridor frames that look like the kitchen
+    # but vote office, a label with no vertex near: they stay with the corridor vertex.
+    b = PlaceGraphBuilder(["corridor", "kitchen", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    _feed(b, [((0.0, 2.0, 0.0), 1, "kitchen"), ((0.0, 0.0, 0.0), 0, "corridor"), ((0.1, 0.0, 0.0), 1, "office"), ((0.2, 0.0, 0.0), 1, "office")])
+    assert [v.label for v in b.vertices] == ["kitchen", "corridor"]
+    assert b.associations[2:] == [1, 1]
+    assert b.tam[1, 0] == 0
+
+
+def test_a_frame_of_a_label_with_no_vertex_near_stays_at_the_last_vertex():
+    # Frames 1-2 vote office but look like the corridor vertex (not new): the robot is still there.
+    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    _feed(b, [((0.0, 0.0, 0.0), 0, "corridor"), ((0.5, 0.0, 0.0), 0, "office"), ((1.0, 0.0, 0.0), 0, "office"), ((1.5, 0.0, 0.0), 2, "office")])
+    assert b.associations == [0, 0, 0, 1]
+    assert b.tam[0, 0] == 2 and b.tam[0, 1] == 1
+
+
+def test_no_transition_across_a_gap_in_the_trajectory():
+    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    _feed(b, [((0.0, 0.0, 0.0), 0, "corridor"), ((20.0, 0.0, 0.0), 1, "office")])
+    assert b.tam.sum() == 0
+
+
+def test_a_patch_of_misrecognised_frames_inside_a_place_is_absorbed_by_it():
+    xs = [0.0, 1.0, 2.0, 3.0, 4.0]
+    verts = [LstmVertex(0, 0.0, 0.0, "laboratory", 0), LstmVertex(1, 1.0, 0.0, "laboratory", 1), LstmVertex(2, 1.5, 0.4, "corridor", 2),
+             LstmVertex(3, 2.0, 0.0, "laboratory", 3), LstmVertex(4, 3.0, 0.0, "laboratory", 4)]
+    tam = np.zeros((5, 5))
+    for a, c in [(0, 1), (1, 2), (2, 3), (3, 4)]:
+        tam[a, c] = 1.0
+    ang = AugmentedNavigationGraph.build(verts, np.eye(5), tam, PlaceGraphParams())
+    assert [(p.name, p.vertices) for p in ang.places] == [("laboratory1", (0, 1, 2, 3, 4))]
+    kept = AugmentedNavigationGraph.build(verts, np.eye(5), tam, PlaceGraphParams(absorb_reach=0))
+    assert [p.name for p in kept.places] == ["laboratory1", "corridor1"]
+
+
+def test_a_small_room_beyond_the_reach_of_its_neighbour_stays_a_place():
+    verts = [LstmVertex(0, 0.0, 0.0, "corridor", 0), LstmVertex(1, 1.0, 0.0, "corridor", 1), LstmVertex(2, 1.0, 2.0, "kitchen", 2)]
+    tam = np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [0.0, 1.0, 3.0]])
+    ang = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams())
+    assert [p.name for p in ang.places] == ["corridor1", "kitchen1"]
+
+
+def test_route_accepts_a_label_that_only_one_place_has(built):
+    _, ang, _, _ = built
+    assert ang.route("office1", "kitchen").places[-1] == "kitchen1"
+
+
+def test_route_to_a_label_several_places_share_asks_which(built):
+    _, ang, _, _ = built
+    with pytest.raises(PlaceError, match="'office' is ambiguous: say which of office1, office2"):
+        ang.route("kitchen1", "office")
 
 
 def test_ang_can_be_recalled_midway(plan, tour):
