@@ -198,13 +198,15 @@ def home():
         {"name": "kitchen", "x": 10.5, "y": 4.5},
     ]
     W2 = WALL / 2
+    # The fireplace stands in the room (the laser sees it) but is not yet in the map:
+    # the home tour tags it on line, as in paper 000's Fig. 3.
+    fireplace = obj("fireplace1", "Fireplace", x0 + W2 + 0.3, 6.0, 0.0, [1.5, 0.6, 1.1],
+                    properties={"material": "stone"})
     objects = [
         obj("door1", "Door", wall_x, 4.5, PI, [DOOR_W, WALL, 2.1], label="kitchen door",
             properties={"color": "white"}),
         obj("frontDoor1", "Door", 3.0, y0, HALF_PI, [DOOR_W, WALL, 2.1], label="front door",
             properties={"color": "brown"}),
-        obj("fireplace1", "Fireplace", x0 + W2 + 0.3, 6.0, 0.0, [1.5, 0.6, 1.1],
-            properties={"material": "stone"}),
         obj("sofa1", "Sofa", 4.0, 7.6, -HALF_PI, [2.2, 0.9, 0.8], properties={"color": "grey"}),
         obj("armchair1", "Armchair", 2.2, 4.2, 0.0, [0.8, 0.8, 0.9], properties={"color": "green"}),
         obj("armchair2", "Armchair", 2.2, 2.6, 0.0, [0.8, 0.8, 0.9], properties={"color": "green"}),
@@ -251,16 +253,17 @@ def home():
         obj("vase1", "Vase", 3.6, 5.8, 0.0, [0.15, 0.15, 0.3], properties={"color": "blue"}),
         obj("cushion1", "Cushion", 4.6, 7.55, -HALF_PI, [0.45, 0.15, 0.45], properties={"color": "yellow"}),
     ])
-    assert len(objects) == 41, len(objects)
+    assert len(objects) + 1 == 41, len(objects)  # and the fireplace, in the scene
     # the front door (south wall) is closed: the laser saw it as wall, so it stays wall
     solid = {"Sofa", "Armchair", "CoffeeTable", "Cabinet", "Bookshelf", "Table", "DiningTable", "Chair",
              "Fridge", "Oven", "Sink", "Dishwasher", "Counter", "Cupboard", "Fireplace",
              "Stool", "TrashBin", "Speaker"}
-    for o in objects:
+    for o in objects + [fireplace]:
         if o["type"] in solid:
             p.obstacle(o)
     p.speckle(rng, 30)
     scene = [
+        fireplace,
         obj("book1", "Book", 6.4, y1 - W2 - 0.2, -HALF_PI, [0.15, 0.22, 0.03], properties={"color": "red"}),
         obj("mug1", "Mug", 10.0, 2.6, 0.0, [0.08, 0.08, 0.1], properties={"color": "white"}),
         obj("laptop1", "Laptop", 5.2, 3.0, 0.0, [0.35, 0.25, 0.02]),
@@ -268,21 +271,23 @@ def home():
     ]
     readme = f"""# Example: home
 
-A home of two rooms like paper 000's second experiment (2 areas, 41 objects): a living
-room with a fireplace, sofa, armchairs, a dining table with four chairs, and a kitchen
+A home of two rooms like paper 000's second experiment (2 areas, 41 objects: 40 in the
+map, and the fireplace, which the home tour tags on line as in the paper's Fig. 3): a
+living room with a fireplace, sofa, armchairs, a dining table with four chairs, and a kitchen
 through a 0.9 m doorway in the wall between them (`door1`); the front door on the
 living room's south wall is closed (drawn as wall).
 
 - `map.yaml`, `map.pgm`: {p.w} x {p.h} px at {RES} m/px (13 m x 9 m), walls {WALL} m;
   the furniture a laser sees is drawn as occupied.
-- `tags.yaml`: 2 area tags and 41 object tags ({len({o['type'] for o in objects})} classes:
+- `tags.yaml`: 2 area tags and {len(objects)} object tags ({len({o['type'] for o in objects})} classes:
   {', '.join(sorted({o['type'] for o in objects}))}).
 - `scene.yaml`: objects present but not yet in the map: {', '.join(o['name'] + ' (' + o['type'] + ')' for o in scene)}.
 
 Regenerate with `python examples/make_examples.py` (reproducible, seeded); build with
 
     semmap init -w world --example home
-    semmap query -w world 'position(fireplace1, P)'
+    semmap query -w world 'position(sofa1, P)'
+    semmap demo --example home       # the tour: tag the fireplace, go to it
 """
     return p, areas, objects, scene, readme
 

@@ -1,5 +1,12 @@
 # home: objects present in the building but not yet in the map (same format as tags)
 objects:
+- name: fireplace1
+  type: Fireplace
+  x: 0.875
+  y: 6.0
+  theta: 0.0
+  size: [1.5, 0.6, 1.1]
+  properties: {material: stone}
 - name: book1
   type: Book
   x: 6.4

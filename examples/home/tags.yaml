@@ -19,13 +19,6 @@ objects:
   size: [0.9, 0.15, 2.1]
   label: front door
   properties: {color: brown}
-- name: fireplace1
-  type: Fireplace
-  x: 0.875
-  y: 6.0
-  theta: 0.0
-  size: [1.5, 0.6, 1.1]
-  properties: {material: stone}
 - name: sofa1
   type: Sofa
   x: 4.0

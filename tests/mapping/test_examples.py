@@ -29,10 +29,13 @@ def test_office_has_six_areas_and_twenty_objects():
         {"phdRoom", "laboratory", "meetingRoom", "professorOffice", "bathroom"}
 
 
-def test_home_has_two_rooms_and_41_objects_with_a_fireplace():
+def test_home_has_two_rooms_and_41_objects_with_a_fireplace_to_tag():
     t = load_tags(EXAMPLES / "home" / "tags.yaml")
-    assert len(t.areas) == 2 and len(t.objects) == 41
-    assert any(o.type == "Fireplace" for o in t.objects)
+    scene = parse_tags(yaml.safe_load((EXAMPLES / "home" / "scene.yaml").read_text()))
+    assert len(t.areas) == 2 and len(t.objects) == 40
+    fireplace = [o for o in scene.objects if o.type == "Fireplace"]
+    assert fireplace and not any(o.type == "Fireplace" for o in t.objects)
+    assert len(t.objects) + len(fireplace) == 41
 
 
 def test_scenes_hold_unknown_objects_in_the_tag_format():
