@@ -26,7 +26,7 @@ browser:
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq chromium chromium-driver >/dev/null; }
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py kb/_fastkb.c
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "semmap needs Python >= 3.11"'
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q -e '.[test]'

@@ -17,6 +17,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from kb.engine import get_engine  # noqa: E402
 from kb.store import WorldKB  # noqa: E402
 from kb.terms import Var, term  # noqa: E402
 
@@ -81,9 +82,16 @@ def main() -> None:
         for _ in range(500):
             kb.query(goal)
         ours = summary(timed(lambda: kb.query(goal), REPEAT))
+        engine = get_engine()
+        fast, engine._fast = engine._fast, None  # the pure-ctypes path, for comparison
+        try:
+            ctypes_path = summary(timed(lambda: kb.query(goal), REPEAT // 5))
+        finally:
+            engine._fast = fast
         text = f"{kb.module}:position(obj777, P)"
         bare = summary(timed(lambda: list(Prolog.query(text)), REPEAT // 5))
-        entry = {"semmap": ours, "pyswip_string_query": bare,
+        entry = {"semmap": ours, "semmap_ctypes_path": ctypes_path, "pyswip_string_query": bare,
+                 "accelerated": fast is not None,
                  "speedup_vs_string": round(bare["median_us"] / ours["median_us"], 1)}
         if n == SIZES[-1]:
             kb.save()
@@ -93,7 +101,8 @@ def main() -> None:
             figures["rss_mb_100k_objects"] = round(rss_mb(), 1)
         figures["query"][str(n)] = entry
         print(f"position/2 at {n:>7} objects: semmap median {ours['median_us']:6.2f} us "
-              f"p99 {ours['p99_us']:6.2f} us | pyswip string query median {bare['median_us']:7.2f} us "
+              f"p99 {ours['p99_us']:6.2f} us (ctypes path {ctypes_path['median_us']:.2f} us) | "
+              f"pyswip string query median {bare['median_us']:7.2f} us "
               f"({entry['speedup_vs_string']}x slower)"
               + (f" | inside swipl {entry['swipl_inside_engine_us']:.3f} us "
                  f"(bridge {entry['bridge_overhead_ratio']}x)" if "swipl_inside_engine_us" in entry else ""))

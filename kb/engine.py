@@ -1,8 +1,10 @@
 """The one SWI-Prolog engine of the process, reached through its C API.
 
-pyswip starts the engine; this module talks to it through ctypes directly,
-so that a ground query such as ``position(obj777, P)`` costs a handful of C
-calls rather than the parse-and-convert of ``Prolog.query``.  Everything that
+pyswip starts the engine; this module talks to its C API directly, so that a
+ground query such as ``position(obj777, P)`` costs a handful of C calls rather
+than the parse-and-convert of ``Prolog.query``: through the C accelerator
+``kb._fastkb`` (kb/_fastkb.c) when it was built, otherwise through ctypes
+(the same semantics; tests/kb/test_engine.py checks that both agree).  Everything that
 touches the engine goes through :data:`ENGINE`, which serialises calls with a
 lock and attaches a Prolog engine to each Python thread that uses it.
 
@@ -146,9 +148,11 @@ class Engine:
         self._arity = c_size_t()
         self._atom_ptr, self._arity_ptr, self._float_ptr = byref(self._atom_ref), byref(self._arity), byref(self._float)
         self._len_ptr, self._chars_ptr = byref(self._len), byref(self._chars)
+        self._fast = None
         with self.lock:
             self.run("consult", str(_KB_DIR / "world.pl"), module="user")
             self.run("consult", str(_KB_DIR / "kbapi.pl"), module="user")
+        self._fast = _load_fast(lib)
 
     # -- handles -----------------------------------------------------------
     def atom(self, text: str) -> int:
@@ -383,6 +387,10 @@ class Engine:
         with self.lock:
             if not getattr(self._local, "attached", False):
                 self.attach()
+            if self._fast is not None and reader is None and type(goal) is Compound:
+                answers = self._fast_solutions(module, goal, limit)
+                if answers is not None:
+                    return answers
             fid = self._open_frame()
             try:
                 variables: dict[str, int] = {}
@@ -402,6 +410,20 @@ class Engine:
                 return answers
             finally:
                 self._discard_frame(fid)
+
+    def _fast_solutions(self, module: str, goal: Compound, limit: int | None) -> list | None:
+        """The C path (kb/_fastkb.c); None when it does not handle the goal's values."""
+        mod = self._modules.get(module) or self.module(module)
+        n = len(goal.args)
+        pred = self._preds.get((mod, goal.functor, n))
+        if pred is None:
+            if (goal.functor, n) in _CONTROL:
+                return None
+            pred = self.predicate(mod, goal.functor, n)
+        result = self._fast.query(mod, pred, goal.args, -1 if limit is None else limit)
+        if type(result) is tuple:
+            raise PrologException(result[1].replace("'$c_call_prolog'/0: ", ""), result[2])
+        return result
 
     def _step(self, qid: int) -> int:
         """The next solution: PL_S_TRUE (more may follow), PL_S_LAST or PL_S_FALSE."""
@@ -460,6 +482,27 @@ class Engine:
         finally:
             self._cut_query(qid)
         return PrologException(message.replace("'$c_call_prolog'/0: ", ""), term_text)
+
+
+def _load_fast(lib: ctypes.CDLL) -> Any:
+    """The C accelerator, when it was built and talks to this very engine.
+
+    ``SEMMAP_NO_FASTKB=1`` turns it off (the ctypes path then serves every call).
+    """
+    import os
+
+    if os.environ.get("SEMMAP_NO_FASTKB"):
+        return None
+    try:
+        from kb import _fastkb
+    except ImportError:
+        return None
+    # One engine, not two: the extension must resolve libswipl to the library
+    # pyswip loaded, or its calls would reach an engine nobody started.
+    if _fastkb.symbol() != ctypes.cast(lib.PL_new_term_ref, c_void_p).value:
+        return None
+    _fastkb.init(Compound, Var, String)
+    return _fastkb
 
 
 class _EngineGuard:
