@@ -37,7 +37,7 @@ from typing import Any, Iterator
 
 from kb.engine import ENGINE, PrologException, get_engine
 from kb.errors import KBError
-from kb.terms import Compound, String, Var, is_ground, to_text
+from kb.terms import Compound, String, Var, is_ground, quote_atom, to_text
 
 __all__ = ["WorldKB", "JournalReport", "SNAPSHOT", "JOURNAL"]
 
@@ -419,7 +419,10 @@ class WorldKB:
     def completions(self, prefix: str) -> list[str]:
         """Predicate names and atoms of this world starting with ``prefix``."""
         self._check_open()
-        return ENGINE.run("kb_completions", self.module, prefix, Var("W"), module="kbapi")["W"]
+        words = ENGINE.run("kb_completions", self.module, prefix, Var("W"), module="kbapi")["W"]
+        # As the user must type them: an atom that needs quotes is offered quoted,
+        # and only when it still continues what was typed.
+        return [q for q in (quote_atom(w) for w in words) if q.startswith(prefix)]
 
     def facts(self, kind: str = "world") -> list[Any]:
         """Every world (or domain) fact, as terms."""
