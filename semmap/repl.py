@@ -3,7 +3,9 @@ plain-language commands for the robot.
 
 - ``?- goal.`` runs a goal; answers come one at a time: type ``;`` (then
   Enter) for the next, Enter to stop.  A goal may span lines until its ``.``.
-- any other line is plain language, handled by :class:`semmap.dialogue.Dialogue`.
+- any other line is plain language: in a built world the simulated robot
+  carries it out (:class:`semmap.robot.RobotSession`, as ``semmap run``),
+  otherwise :class:`semmap.dialogue.Dialogue` grounds it and reports.
 - Tab completes predicate names and the atoms of the world; the history is
   kept across sessions (``~/.semmap_history`` unless told otherwise).
 - ``halt.``, ``:quit`` or end of input leaves.
@@ -21,7 +23,7 @@ from kb.store import WorldKB
 
 __all__ = ["Repl", "run_repl"]
 
-PROMPT, CONTINUE = "?- ", "|    "
+PROMPT, CONTINUE = "semmap> ", "|    "  # goals are typed after "?-", as in DESIGN.md
 HELP = """\
 ?- goal.        run a Prolog goal (';' + Enter for the next answer, Enter to stop)
 plain text      a command for the robot ("go to the phd room", "where is the printer?")
@@ -30,10 +32,14 @@ plain text      a command for the robot ("go to the phd room", "where is the pri
 
 
 def _plain_handler(kb: WorldKB) -> Callable[[str], str]:
-    try:
-        from semmap.dialogue import Dialogue
-    except ImportError:
-        return lambda line: "I don't understand plain language yet."
+    """The robot in a built world (as `semmap run`), else the dialogue that reports."""
+    if (Path(kb.path) / "map.yaml").is_file() and not kb.readonly:
+        from semmap.robot import RobotSession
+
+        session = RobotSession(kb)
+        return lambda line: session.handle(line).reply
+    from semmap.dialogue import Dialogue
+
     dialogue = Dialogue(kb)
     return lambda line: dialogue.handle(line).reply
 
