@@ -99,5 +99,6 @@ def test_init_example_gives_a_built_world_with_its_scene(tmp_path):
     init_example(w, "home")
     assert (w / "scene.yaml").is_file()
     with WorldKB.open(w, readonly=True) as kb:
-        assert kb.query_one(term("in_area", "fireplace1", Var("A")))["A"] == "livingRoom"
-        assert len(kb.query(term("object", Var("O"), Var("P"), Var("Q")))) == 41
+        assert kb.query_one(term("in_area", "sofa1", Var("A")))["A"] == "livingRoom"
+        assert len(kb.query(term("object", Var("O"), Var("P"), Var("Q")))) == 40
+        assert not kb.ask(term("object", "fireplace1", Var("P"), Var("Q")))  # the tour tags it
