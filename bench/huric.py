@@ -25,6 +25,12 @@ the *dev* half); the odd-numbered lines (1, 3, 5, ...) are *held out*, never
 looked at, and their figures show how the grammar does on commands it was not
 written against.  Both halves are reported beside the whole corpus.
 
+Grammar + fallback: a second table scores the same halves when a command no
+grammar accepts gets the fallback's proposal (grammars/fallback.py), which the
+robot confirms with the user before acting; a proposal counts as identified
+only if its frames are right, and the number of proposals and their precision
+(right / made) are printed.
+
 Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|held-out|all]``
 (``--errors`` prints dev failures unless told otherwise); ends with one JSON line.
 """
@@ -92,7 +98,8 @@ def keyword_baseline(text: str) -> list[str]:
     return []
 
 
-def evaluate(rows: list[dict]) -> dict:
+def evaluate(rows: list[dict], fallback: bool = False) -> dict:
+    """Scores of the grammars on ``rows``; with ``fallback``, of grammar + fallback proposals."""
     per = defaultdict(lambda: Counter())
     overall = Counter()
     robot = Counter()
@@ -102,12 +109,18 @@ def evaluate(rows: list[dict]) -> dict:
     for row in rows:
         gold = [frame_name(f["frame"]) for f in row["frames"]]
         try:
-            frames = parse(row["text"])
+            frames = parse(row["text"], fallback=fallback)
             ours = [f.name.value for f in frames]
             parsed = True
         except ParseError:
             frames, ours, parsed = [], [], False
         ident = ours == gold
+        if any(f.proposed for f in frames):
+            overall["proposals"] += 1
+            overall["proposals_right"] += ident
+            if all(g in ROBOT for g in gold):
+                robot["proposals"] += 1
+                robot["proposals_right"] += ident
         only_robot = all(g in ROBOT for g in gold)
         for bucket in ([overall, robot] if only_robot else [overall]):
             bucket["commands"] += 1
@@ -154,6 +167,9 @@ def split(rows: list[dict]) -> dict[str, list[dict]]:
 def summary(res: dict) -> dict:
     robot, overall = res["robot"], res["overall"]
     return {"robot_commands": robot["commands"],
+            "robot_proposals": robot["proposals"], "robot_proposals_right": robot["proposals_right"],
+            "proposals": overall["proposals"], "proposals_right": overall["proposals_right"],
+            "proposal_precision": pct(overall["proposals_right"], overall["proposals"]),
             "robot_identification": pct(robot["identified"], robot["commands"]),
             "robot_element_match": pct(robot["element_ok"], robot["elements"]),
             "all_commands": overall["commands"],
@@ -226,6 +242,19 @@ def main() -> int:
         f = figures["split"][half]
         print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
               f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}")
+    # grammar + fallback: where no grammar accepts a command, the fallback's proposal
+    # (which the robot has confirmed before acting) counts only if its frames are right
+    figures["fallback"] = {}
+    for half, subset in (*halves.items(), ("all", rows)):
+        figures["fallback"][half] = summary(evaluate(subset, fallback=True))
+    print("grammar + fallback (a proposal counts only if its frames are right):")
+    print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}"
+          f" {'proposals':>9} {'right':>6} {'precision%':>10}")
+    for half in ("dev", "held-out", "all"):
+        f = figures["fallback"][half]
+        print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
+              f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}"
+              f" {f['proposals']:>9} {f['proposals_right']:>6} {f['proposal_precision']:>10}")
     shown = res if args.errors_from == "all" else half_res[args.errors_from]
     for text, gold, ours in shown["errors"][: args.errors]:
         if isinstance(gold, list):

@@ -102,6 +102,14 @@ def main() -> int:
     figures["ground_over_parse"] = round(figures["parse_ground_median_ms"] / figures["same_commands_parse_median_ms"], 1)
     print(f"parse + ground, 10,000 labels:  median {figures['parse_ground_median_ms']} ms, "
           f"p99 {figures['parse_ground_p99_ms']} ms  ({figures['ground_over_parse']}x the parse alone)")
+    # the fallback, on the project's own commands (what a proposal costs when the grammars refuse)
+    own = [json.loads(line)["text"] for line in
+           (ROOT / "tests" / "grammars" / "commands.jsonl").read_text(encoding="utf-8").splitlines() if line.strip()]
+    fb = timed(parser.propose, own)
+    figures.update({"propose_median_ms": round(statistics.median(fb), 4), "propose_p99_ms": round(p99(fb), 4)})
+    figures["propose_over_parse"] = round(figures["propose_median_ms"] / figures["parse_median_ms"], 1)
+    print(f"fallback proposal ({len(own)} own commands): median {figures['propose_median_ms']} ms, "
+          f"p99 {figures['propose_p99_ms']} ms ({figures['propose_over_parse']}x a parse)")
     print(f"goals: parse median <= 0.3 ms: {'met' if figures['parse_median_ms'] <= 0.3 else 'NOT met'}; "
           f"parse + ground median <= 1 ms: {'met' if figures['parse_ground_median_ms'] <= 1 else 'NOT met'}")
     print(json.dumps(figures, sort_keys=True))

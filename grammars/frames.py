@@ -95,12 +95,15 @@ class Frame:
         elements: ``(ELEMENT, span)`` pairs in the order they were said.
         lexical_unit: the word(s) that evoked the frame ("go", "pick up").
         text: the whole utterance the frame came from.
+        proposed: True for a frame the fallback guessed (no grammar accepted
+            the utterance): the robot asks the user to confirm it before acting.
     """
 
     name: FrameName
     elements: tuple[tuple[str, str], ...] = ()
     lexical_unit: str = ""
     text: str = ""
+    proposed: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, FrameName):
@@ -122,12 +125,16 @@ class Frame:
         return tuple(name for name, _ in self.elements)
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON form: ``{"frame", "lexical_unit", "elements"}``."""
-        return {
+        """The JSON form: ``{"frame", "lexical_unit", "elements"}``, plus ``"proposed": true``
+        for a fallback proposal."""
+        out: dict[str, Any] = {
             "frame": self.name.value,
             "lexical_unit": self.lexical_unit,
             "elements": dict(self.elements),
         }
+        if self.proposed:
+            out["proposed"] = True
+        return out
 
 
 # ----- the transformers ------------------------------------------------------
@@ -219,12 +226,16 @@ class FrameBuilder(Transformer):
     method per frame of their grammar.
     """
 
-    def __init__(self, text: str):
+    def __init__(self, text: str, offsets: list[int] | None = None):
         super().__init__(visit_tokens=False)
         self.text = text
+        # positions in the parsed text -> positions in ``text`` (see grammars.parser.split_clitics)
+        self.offsets = offsets
 
     # -- helpers
     def span(self, start: int, end: int) -> str:
+        if self.offsets is not None:
+            start, end = self.offsets[start], self.offsets[end]
         return _norm(self.text[start:end])
 
     def __default__(self, data: str, children: list, meta: Any) -> Any:

@@ -45,7 +45,8 @@ from grammars.frames import (
     ParseError,
 )
 
-__all__ = ["Context", "Parser", "parse", "default_parser", "MAX_LENGTH", "LEAD_IN_SUBJECTS"]
+__all__ = ["Context", "Parser", "parse", "propose", "default_parser", "split_clitics", "MAX_LENGTH",
+           "LEAD_IN_SUBJECTS"]
 
 #: longest utterance accepted, in characters (a spoken command is far shorter)
 MAX_LENGTH = 1000
@@ -64,6 +65,45 @@ _NOT_BEFORE_COMMAND = frozenset(
     "and or but where what which who whom whose how why".split()
 )
 _WORD = re.compile(r"[^\s,.;:!?]+")
+#: a clitic written against its word, as people type: "let's", "don't", "i'm", "where's"
+_CLITIC = re.compile(r"(?<=[^\W_])(?:n't|'s|'m|'re|'ve|'d|'ll)(?![\w'])", re.IGNORECASE)
+_PLURAL_POSSESSIVE = re.compile(r"(?<=[sS])'(?=\s)")
+_APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "\u02bc": "'"})
+
+
+def split_clitics(text: str) -> tuple[str, list[int] | None]:
+    """``text`` with each clitic split from its word, and where each character came from.
+
+    The grammars read clitics as words of their own ("let 's go", "do n't
+    move", as the HuRIC transcripts write them); typed text joins them.  The
+    second value maps every position of the split text (and its end) to a
+    position of ``text``, so element spans are cut from what the user wrote;
+    it is None when nothing was split.
+
+    Examples:
+        >>> split_clitics("let's go")
+        ("let 's go", [0, 1, 2, 3, 3, 4, 5, 6, 7, 8])
+        >>> split_clitics("go home")
+        ('go home', None)
+    """
+    # the plural possessive "the kids' room": its apostrophe is no word (same length, same offsets)
+    typed = _PLURAL_POSSESSIVE.sub(" ", text.translate(_APOSTROPHES))
+    if "'" not in typed:
+        return typed, None
+    out: list[str] = []
+    offsets: list[int] = []
+    last = 0
+    for m in _CLITIC.finditer(typed):
+        out.append(typed[last:m.start()])
+        offsets.extend(range(last, m.start()))
+        out.append(" ")
+        offsets.append(m.start())
+        last = m.start()
+    if not out:
+        return typed, None
+    out.append(typed[last:])
+    offsets.extend(range(last, len(typed) + 1))
+    return "".join(out), offsets
 _LEAD_IN_TEXT = re.compile(r"^[\w\s',.;:!?-]*$")
 
 
@@ -127,21 +167,58 @@ class Parser:
         return lark
 
     def parse_in(self, text: str, context: Context) -> list[Frame]:
-        """Frames of ``text`` in one grammar set; raises lark's UnexpectedInput."""
-        tree = self.grammar(context).parse(text)
+        """Frames of ``text`` in one grammar set; raises lark's UnexpectedInput.
+
+        Clitics typed against their word are split first (:func:`split_clitics`);
+        spans, and the position of a failure, are in ``text`` itself.
+        """
+        split, offsets = split_clitics(text)
+        try:
+            tree = self.grammar(context).parse(split)
+        except UnexpectedInput as exc:
+            if offsets is not None and isinstance(exc.pos_in_stream, int) and 0 <= exc.pos_in_stream < len(offsets):
+                exc.pos_in_stream = offsets[exc.pos_in_stream]
+            raise
         _, builder = _SETS[context]
         try:
-            return builder(text).transform(tree)
+            return builder(text, offsets).transform(tree)
         except VisitError as exc:  # a transformer failure: report the original
             raise exc.orig_exc from None
 
-    def parse(self, text: str, context: Context | str | None = None) -> list[Frame]:
+    def parse(self, text: str, context: Context | str | None = None, *, fallback: bool = False) -> list[Frame]:
         """Frames of ``text``: the context's grammar set first, then the others.
 
+        Args:
+            text: the utterance.
+            context: the grammar set to try first (None: commands, answers, statements).
+            fallback: when no set accepts the text, return the frames
+                :mod:`grammars.fallback` proposes (each ``proposed``: to be
+                confirmed by the user before the robot acts) instead of raising.
+
         Raises:
-            ParseError: no set accepts the text; the message marks the
-                position (in the set tried first) where parsing failed.
+            ParseError: no set accepts the text (and, with ``fallback``, there
+                is no proposal); the message marks the position (in the set
+                tried first) where parsing failed.
         """
+        try:
+            return self._parse(text, context)
+        except ParseError:
+            if not fallback:
+                raise
+            proposal = self.propose(text)
+            if proposal:
+                return proposal
+            raise
+
+    def propose(self, text: str) -> list[Frame]:
+        """The fallback's frames for ``text`` (each ``proposed``), or [] (see :mod:`grammars.fallback`)."""
+        from grammars.fallback import propose
+
+        if not isinstance(text, str) or len(text) > MAX_LENGTH:
+            return []
+        return propose(text, self)
+
+    def _parse(self, text: str, context: Context | str | None) -> list[Frame]:
         if not isinstance(text, str):
             raise ParseError(f"text to parse must be a string, got {type(text).__name__}")
         ctx = Context.of(context)
@@ -152,22 +229,37 @@ class Parser:
         order = [ctx] if ctx else []
         order += [c for c in Context if c is not ctx]
         errors: list[tuple[Context, UnexpectedInput]] = []
+        deferred: list[Frame] = []
         for c in order:
             try:
                 frames = self.parse_in(text, c)
             except UnexpectedInput as exc:
                 errors.append((c, exc))
                 continue
-            if c is Context.CATEGORIZATION and _about_a_person(frames):
-                continue  # "we are hungry ...": a lead-in, not a statement about a place
-            if frames:
-                return frames
+            if not frames:
+                continue
+            if c is Context.CONFIRMATION and ctx is not Context.CONFIRMATION and _more_than_an_answer(frames):
+                # "that's the fridge" out of a question is a statement first, an answer second
+                deferred = deferred or frames
+                continue
+            if c is Context.CATEGORIZATION:
+                if _about_a_person(frames):
+                    continue  # "we are hungry ...": a lead-in, not a statement about a place
+                if _crosses_a_clause(frames):
+                    # "it's dark in here, turn on the light": a lead-in, then a command
+                    command = self.after_lead_in(text, (Context.MOTION,))
+                    if command:
+                        return command
+            return frames
+        if deferred:
+            return deferred
         frames = self.after_lead_in(text)
         if frames:
             return frames
         raise _parse_error(text, errors)
 
-    def after_lead_in(self, text: str) -> list[Frame]:
+    def after_lead_in(self, text: str, sets: tuple[Context, ...] = (Context.MOTION, Context.CATEGORIZATION)
+                      ) -> list[Frame]:
         """Frames of the command that follows a lead-in clause, or [] if there is none.
 
         Only the command and statement sets are tried on the tail (an answer
@@ -188,7 +280,7 @@ class Parser:
             if words[k - 1][1] in _NOT_BEFORE_COMMAND:
                 continue
             tail = text[words[k][0]:]
-            for c in (Context.MOTION, Context.CATEGORIZATION):
+            for c in sets:
                 try:
                     frames = self.parse_in(tail, c)
                 except UnexpectedInput:
@@ -217,6 +309,20 @@ def _about_a_person(frames: list[Frame]) -> bool:
         if words and words[0] in _PERSONS:
             return True
     return False
+
+
+def _more_than_an_answer(frames: list[Frame]) -> bool:
+    """True if a CONFIRMATION says more than yes or no, or says no yes or no at all."""
+    return any(f.name is FrameName.CONFIRMATION and set(f.element_names) != {"ANSWER"} for f in frames)
+
+
+_CLAUSE_BREAK = re.compile(r"[,;.!?]")
+
+
+def _crosses_a_clause(frames: list[Frame]) -> bool:
+    """True if a CATEGORIZATION's CATEGORY runs over a comma or a full stop."""
+    return any(f.name is FrameName.CATEGORIZATION and _CLAUSE_BREAK.search(f.get("CATEGORY") or "")
+               for f in frames)
 
 
 def _parse_error(text: str, errors: list[tuple[Context, UnexpectedInput]]) -> ParseError:
@@ -257,6 +363,11 @@ def default_parser() -> Parser:
     return _default
 
 
-def parse(text: str, context: Context | str | None = None) -> list[Frame]:
+def parse(text: str, context: Context | str | None = None, *, fallback: bool = False) -> list[Frame]:
     """Frames of ``text`` with the process-wide :class:`Parser` (see :meth:`Parser.parse`)."""
-    return default_parser().parse(text, context)
+    return default_parser().parse(text, context, fallback=fallback)
+
+
+def propose(text: str) -> list[Frame]:
+    """The fallback's proposed frames for ``text`` with the process-wide :class:`Parser`."""
+    return default_parser().propose(text)

@@ -163,6 +163,8 @@ _PREPOSITIONS = [
     "away from", "out of", "by crossing", "to", "into", "towards", "toward", "onto", "in",
     "on", "at", "near", "inside", "behind", "under", "beside", "between", "through",
     "along", "across", "via", "past", "from", "for", "with", "straight to", "back to",
+    "over", "up", "down", "around", "round", "by", "above", "below", "beneath", "opposite",
+    "outside", "all the way to", "as far as", "straight", "back",
 ]
 _DETERMINERS = {"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "his",
                 "her", "their", "some", "any", "all", "both", "every", "each", "another"}
@@ -184,11 +186,20 @@ def class_phrase(cls: str) -> str:
     return symbol_phrase(cls)
 
 
+_PREPOSITIONS_LONGEST_FIRST = sorted(_PREPOSITIONS, key=len, reverse=True)
+
+
 def _strip_preposition(text: str) -> str:
-    low = text.lower()
-    for prep in sorted(_PREPOSITIONS, key=len, reverse=True):
-        if low.startswith(prep + " "):
-            return text[len(prep) + 1:].strip()
+    """``text`` without its leading prepositions: "over into the kitchen" -> "the kitchen"."""
+    stripped = True
+    while stripped:
+        stripped = False
+        low = text.lower()
+        for prep in _PREPOSITIONS_LONGEST_FIRST:
+            if low.startswith(prep + " "):
+                text = text[len(prep) + 1:].strip()
+                stripped = True
+                break
     return text
 
 

@@ -24,6 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--context", choices=[c.value for c in Context],
                    help="the grammar set to try first (default: every set)")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--strict", action="store_true",
+                   help="grammars only: no fallback proposal for a phrasing they do not accept")
     p.set_defaults(func=cmd_parse)
 
     r = subparsers.add_parser("run", help="run a natural-language command script on a world")
@@ -37,7 +39,8 @@ def _frames_text(frames) -> str:
     lines = []
     for f in frames:
         els = ", ".join(f"{k}={v!r}" for k, v in f.elements)
-        lines.append(f"{f.name.value}({f.lexical_unit!r}{', ' if els else ''}{els})")
+        mark = "  [proposed: the robot asks before acting]" if f.proposed else ""
+        lines.append(f"{f.name.value}({f.lexical_unit!r}{', ' if els else ''}{els}){mark}")
     return "\n".join(lines)
 
 
@@ -45,7 +48,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
     if (args.text is None) == (args.file is None):
         raise ParseError("give either TEXT or --file F")
     if args.text is not None:
-        frames = parse(args.text, args.context)
+        frames = parse(args.text, args.context, fallback=not args.strict)
         if args.json:
             print(json.dumps({"frames": [f.to_json() for f in frames]}, ensure_ascii=False))
         else:
@@ -59,7 +62,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
     failed = 0
     for line in lines:
         try:
-            frames = parse(line, args.context)
+            frames = parse(line, args.context, fallback=not args.strict)
             out = {"frames": [f.to_json() for f in frames]}
         except ParseError as exc:
             failed += 1

@@ -6,6 +6,12 @@ next line is read as the answer (the confirmation grammar first): "yes" takes
 the offered candidate, "the one in the lab" or "no, it is in the lab" picks
 by area, the name of a candidate picks it, "no" drops the command.
 
+A phrasing no grammar accepts may still get a *proposal* from the fallback
+(:mod:`grammars.fallback`): the robot says what it understood ("Do you want
+me to go to the kitchen?") and acts only on "yes"; "no" drops it, anything
+else is taken as a new command.  A proposal the robot could not carry out
+anyway (bring, open, ...) is answered at once with the reason.
+
 Carrying out an action goes through an :class:`Executor`; the default
 :class:`ReportingExecutor` only reports ("Going to the phd room at (3.20,
 4.10).").  A simulated or real robot supplies its own.  Nothing here changes
@@ -18,7 +24,8 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from grammars.frames import Frame, FrameName, ParseError
+from grammars.fallback import describe
+from grammars.frames import ROBOT_FRAMES, Frame, FrameName, ParseError
 from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
 from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
@@ -113,6 +120,8 @@ class Dialogue:
         self.executor: Executor = executor or ReportingExecutor()
         self.parser = parser or default_parser()
         self.pending: _Pending | None = None
+        #: the fallback's frames the robot asked the user to confirm, or None
+        self.proposal: list[Frame] | None = None
 
     # -- the one entry point
     def handle(self, line: str) -> Turn:
@@ -120,13 +129,56 @@ class Dialogue:
         text = (line or "").strip()
         if not text:
             return Turn(line or "", action="NONE", reply="Say a command, for instance 'go to the kitchen'.")
+        if self.proposal is not None:
+            return self._confirm(text)
         if self.pending is not None:
             return self._answer(text)
+        return self._command(text)
+
+    def act(self, text: str, frames: list[Frame]) -> Turn:
+        """Ground and carry out ``frames`` (already parsed, or a confirmed proposal) said as ``text``."""
+        return self._run(text, [_confirmed(f) for f in frames])
+
+    def accept_proposal(self) -> list[Frame]:
+        """The proposed frames the user has just confirmed (no longer marked proposed); clears the proposal."""
+        frames = [_confirmed(f) for f in self.proposal or []]
+        self.proposal = None
+        return frames
+
+    # -- a new command: the grammars, else the fallback's proposal
+    def _command(self, text: str) -> Turn:
         try:
             frames = self.parser.parse(text, Context.MOTION)
         except ParseError as exc:
-            return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+            propose = getattr(self.parser, "propose", None) or default_parser().propose
+            frames = propose(text)
+            if not frames:
+                return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+        if any(f.proposed for f in frames):
+            return self._propose(text, frames)
         return self._run(text, frames)
+
+    def _propose(self, text: str, frames: list[Frame]) -> Turn:
+        if not any(f.name in ROBOT_FRAMES for f in frames):
+            return self._run(text, [_confirmed(f) for f in frames])  # nothing would be done anyway
+        self.proposal = list(frames)
+        said = " and then ".join(describe(f) for f in frames
+                                 if not (f.name is FrameName.BEING_LOCATED and (f.get("THEME") or "") in _RELATIVE))
+        return Turn(text, tuple(frames), (), "PROPOSE", f"I am not sure I understood. Do you want me to {said}?", True)
+
+    def _confirm(self, text: str) -> Turn:
+        try:
+            frames = self.parser.parse(text, Context.CONFIRMATION)
+        except ParseError:
+            frames = []
+        answer = frames[0] if len(frames) == 1 and frames[0].name is FrameName.CONFIRMATION else None
+        bare = answer is not None and set(answer.element_names) == {"ANSWER"}
+        if bare and answer.get("ANSWER") == "yes":
+            return self._run(text, self.accept_proposal())
+        self.proposal = None
+        if bare:
+            return Turn(text, tuple(frames), (), "CANCEL", "All right, I won't. Please say it in other words.")
+        return self._command(text)  # not an answer: a new command
 
     # -- commands
     def _run(self, text: str, frames: list[Frame], done: tuple = (), replies: tuple = ()) -> Turn:
@@ -239,10 +291,7 @@ class Dialogue:
             # not an answer but a new command: drop the question, do the command
             return self._run(text, frames)
         if answer is None:
-            try:
-                return self._run(text, self.parser.parse(text, Context.MOTION))
-            except ParseError as exc:
-                return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+            return self._command(text)
         self.pending = pending  # still unanswered: ask again
         return Turn(text, tuple(frames), (g,), "ASK", f"Sorry, I still don't know. {g.question}", True)
 
@@ -273,6 +322,13 @@ class Dialogue:
             if len(found) == 1:
                 return found[0]
         return None
+
+
+_RELATIVE = {"that", "which", "who"}
+
+
+def _confirmed(frame: Frame) -> Frame:
+    return Frame(frame.name, frame.elements, frame.lexical_unit, frame.text) if frame.proposed else frame
 
 
 def _var():

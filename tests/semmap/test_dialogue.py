@@ -104,3 +104,79 @@ def test_run_script_prints_transcript_and_leaves_world_unchanged(tmp_path):
     assert turns[1]["reply"].startswith("Going to the printer") and "8.50" in turns[1]["reply"]
     after = {p.name: p.read_bytes() for p in world.iterdir() if p.is_file()}
     assert after == before
+
+
+# ----- the fallback's proposals: asked first, acted on only after "yes" ------------------
+
+BEYOND_LAB = "could you possibly wander over into the lab"
+
+
+def test_a_proposal_is_asked_before_acting(kb):
+    d = Dialogue(kb)
+    turn = d.handle(BEYOND_LAB)
+    assert turn.action == "PROPOSE" and turn.question
+    assert turn.reply.endswith("Do you want me to wander over into the lab?")
+    assert turn.frames[0].proposed and d.proposal is not None
+
+
+def test_yes_carries_out_the_proposal(kb):
+    d = Dialogue(kb)
+    d.handle(BEYOND_LAB)
+    turn = d.handle("yes")
+    assert turn.action == "GO_TO" and turn.reply == "Going to the lab at (8.00, 1.00)."
+    assert d.proposal is None and not turn.frames[0].proposed
+
+
+def test_no_drops_the_proposal_and_does_nothing(kb):
+    d = Dialogue(kb)
+    d.handle(BEYOND_LAB)
+    turn = d.handle("no")
+    assert turn.action == "CANCEL" and d.proposal is None
+
+
+def test_a_new_command_instead_of_an_answer_drops_the_proposal(kb):
+    d = Dialogue(kb)
+    d.handle(BEYOND_LAB)
+    turn = d.handle("go to the office")
+    assert turn.action == "GO_TO" and "(1.00, 1.00)" in turn.reply and d.proposal is None
+
+
+def test_a_proposal_the_robot_cannot_do_anyway_is_refused_without_asking(kb):
+    turn = Dialogue(kb).handle("could you possibly fetch the newspaper")
+    assert turn.action == "UNSUPPORTED" and "cannot bring" in turn.reply
+
+
+def test_a_proposal_changes_nothing_in_the_kb(kb):
+    before = snapshot(kb)
+    d = Dialogue(kb)
+    d.handle(BEYOND_LAB)
+    d.handle("yes")
+    assert snapshot(kb) == before
+
+
+def test_the_robot_moves_only_after_the_user_confirms_a_proposal(tmp_path):
+    from semmap.cli_mapping import init_example
+    from semmap.robot import RobotSession
+    world = tmp_path / "world"
+    init_example(world, "office")
+    kb = WorldKB.open(world)
+    try:
+        s = RobotSession(kb)
+        s.start()
+        start = (s.sim.x, s.sim.y)
+        asked = s.handle(BEYOND_LAB)
+        assert asked.action == "PROPOSE" and (s.sim.x, s.sim.y) == start
+        done = s.handle("yes")
+        assert done.reply.startswith("I am in the lab") and s.sm.area_of(s.sim.x, s.sim.y) == "laboratory"
+    finally:
+        kb.close()
+
+
+def test_parse_cli_marks_a_proposal(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "semmap.cli", "parse", BEYOND_LAB, "--json"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["frames"][0]["proposed"] is True
+    strict = subprocess.run([sys.executable, "-m", "semmap.cli", "parse", BEYOND_LAB, "--strict"],
+                            cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert strict.returncode == 2 and "cannot understand" in strict.stderr
