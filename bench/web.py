@@ -4,15 +4,24 @@ Builds the office example in a temporary folder, serves it on a free port and
 times, each over N requests (default 20):
 
 * ``world``: ``GET /api/world`` (everything drawn: ~700 cells, 20 objects, the
-  graph), against the baseline ``WorldView.world()`` called directly in the same
-  process (the ratio is what HTTP + JSON encoding add);
+  graph, the scene, the conversation), against the baseline ``WorldView.world()``
+  called directly in the same process (the ratio is what HTTP + JSON add);
 * ``version``: ``GET /api/version`` (the 1 s poll of live updates), against the
   baseline ``GET /static/style.css`` (a static file, the server's floor);
-* ``goto``: ``POST /api/goto`` alternating two rooms (plan + journal the pose +
-  reload the KB), against the baseline ``mapping.planning.plan_route`` alone;
-* ``command``: ``POST /api/command`` "go to the lab" / "go to the phd room",
-  against the baseline ``Dialogue.handle`` with the reporting executor (moves
-  nothing).
+* ``goto``: ``POST /api/goto`` alternating two rooms (open the world for writing,
+  the robot session plans, drives the simulated robot step by step, journals the
+  pose; the KB is reloaded), against the baseline ``mapping.planning.plan_route``
+  alone;
+* ``command``: ``POST /api/command`` "go to the lab" / "go to the phd room" on the
+  robot, against the baseline ``Dialogue.handle`` with the reporting executor
+  (moves nothing);
+* ``follow``: ``POST /api/walk`` between two rooms while the robot follows (laser
+  scans, person detector, PD controller), against the baseline: the same stage
+  direction on a :class:`semmap.robot.RobotSession` held open in-process (what
+  HTTP, opening the world per request and reloading add to a long behaviour);
+* ``lock``: opening and closing the world for writing (what the server pays per
+  request for not holding the lock), against the baseline of one ``robot_pose/1``
+  query on an open KB.
 
 Prints median and p90 milliseconds, the ratios, and ends with one JSON line.
 Usage: ``python bench/web.py [-n N]``.
@@ -93,9 +102,32 @@ def main() -> int:
             ("command", lambda i: post("/api/command", {"text": ["go to the lab", "go to the phd room"][i % 2]}),
              None),
         ]
+        from kb.store import WorldKB
+        from kb.terms import Var, term
         from semmap.dialogue import Dialogue
+        from semmap.robot import RobotSession
         reporting = Dialogue(view.kb)
+        # following: a second world, its session held open in-process, for the baseline
+        other = Path(tmp) / "office2"
+        init_example(other, "office")
+        held = server.call(lambda: WorldKB.open(other))
+        session = server.call(lambda: RobotSession(held, record_start=False))
+        walks = ["[walks to laboratory]", "[walks to corridor]"]
+        server.call(session.start)
+        server.call(lambda: session.handle("follow me"))
+
+        def lock(i):
+            server.call(lambda: WorldKB.open(world).close())
+
+        pairs += [
+            ("follow", lambda i: post("/api/walk", {"target": ["laboratory", "corridor"][i % 2]}),
+             lambda i: server.call(lambda: session.handle(walks[i % 2]))),
+            ("lock", lock, lambda i: server.call(lambda: held.query_one(term("robot_pose", Var("P"))))),
+        ]
         for name, measured, baseline in pairs:
+            if name == "follow":  # start as the baseline's robot does: home, in the corridor, following
+                post("/api/goto", {"target": "corridor"})
+                assert post("/api/command", {"text": "follow me"})["robot"]["following"]
             if baseline is None:
                 texts = ["go to the lab", "go to the phd room"]
                 baseline = lambda i, d=reporting: server.call(lambda: d.handle(texts[i % 2]))  # noqa: E731
@@ -106,6 +138,7 @@ def main() -> int:
                              "ratio": ratio}
             print(f"{name:8s} median {m['median_ms']:8.2f} ms  p90 {m['p90_ms']:8.2f} ms   "
                   f"baseline median {b['median_ms']:8.2f} ms  ratio {ratio}")
+        server.call(held.close)
         world_bytes = len(get("/api/world"))
         print(f"/api/world is {world_bytes / 1024:.1f} KiB")
         figures["world_json_bytes"] = world_bytes

@@ -3,7 +3,7 @@
 ``semmap serve -w W [--host H] [--port P] [--allow-prolog]`` serves the page on
 http://127.0.0.1:8000/ until Ctrl-C.  It binds the loopback address unless
 ``--host`` says otherwise; the Prolog query box answers only with
-``--allow-prolog``.
+``--allow-prolog``; ``--seed N`` seeds the simulated robot's sensors.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         raise WebError("--host is empty: give an address such as 127.0.0.1")
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.verbose else None
     server = make_server(world_path(args), host=args.host, port=args.port,
-                         allow_prolog=args.allow_prolog, log=log)
+                         allow_prolog=args.allow_prolog, log=log, seed=args.seed)
     print(f"serving world {world_path(args)} at {server.url} "
           f"(Prolog box {'on' if args.allow_prolog else 'off'}; Ctrl-C stops)", flush=True)
     if threading.current_thread() is threading.main_thread():
@@ -63,5 +63,6 @@ def register(subparsers) -> None:
                    help="TCP port (default 8000; 0 picks a free one)")
     p.add_argument("--allow-prolog", action="store_true",
                    help="answer the page's Prolog query box (read-only goals only)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the simulated robot's sensors (default 0)")
     p.add_argument("--verbose", action="store_true", help="log each request on stderr")
     p.set_defaults(func=cmd_serve)

@@ -51,7 +51,7 @@ from semmap.dialogue import Dialogue, Turn
 from semmap.sim import DotObservation, SimError, SimRobot, load_scene
 
 __all__ = ["RobotError", "Signature", "RobotExecutor", "RobotSession", "world_semantic_map",
-           "STAGE_HELP", "GREETING"]
+           "default_home", "STAGE_HELP", "GREETING"]
 
 GREETING = "Hello! I am ready: tell me where to go, or say 'follow me' and show me something new."
 
@@ -177,6 +177,31 @@ def _same(a: ObjectTag, b: ObjectTag) -> bool:
     return a.type == b.type and abs(a.x - b.x) < 1e-3 and abs(a.y - b.y) < 1e-3 and abs(a.theta - b.theta) < 1e-3
 
 
+def default_home(kb: Any, sm: SemanticMap) -> tuple[float, float, float]:
+    """Where a world without ``home_pose/1`` has the robot's home: the hub.
+
+    The hub is the dynamic node of the area with the most doors (the office
+    corridor; ties: the first area of the tags), or its tag when it has no node.
+
+    Raises:
+        RobotError: the world has no areas.
+    """
+    doors: dict[str, int] = {}
+    for a in kb.query(term("door_between", Var("D"), Var("A"), Var("B"))):
+        for k in ("A", "B"):
+            doors[a[k]] = doors.get(a[k], 0) + 1
+    areas = [a.name for a in sm.tags.areas]
+    if not areas:
+        raise RobotError(f"{kb.path} has no areas: the robot has no place to call home")
+    hub = max(areas, key=lambda n: (doors.get(n, 0), -areas.index(n)))
+    node = sm.dynamic_node(hub)
+    if node is not None:
+        n = sm.topology.nodes[node]
+        return (float(n["x"]), float(n["y"]), float(n["theta"]))
+    tag = sm.tags.area(hub)
+    return (tag.x, tag.y, tag.theta)
+
+
 # ----- the executor the dialogue drives ------------------------------------------
 
 class RobotExecutor:
@@ -240,14 +265,17 @@ class RobotSession:
         scene: the objects present in the building (default: the world's ``scene.yaml``).
         seed: seeds the simulated sensors.
         parser: the grammar sets (default: the process-wide parser).
+        record_start: write ``home_pose/1`` (when the world has none) and ``robot_pose/1``
+            at once; False writes nothing until the robot first moves (a web view that
+            only looks must leave the world as it was).
     """
 
     def __init__(self, kb: Any, *, plan: PetriNet | None = None, scene: Iterable[ObjectTag] | None = None,
-                 seed: int = 0, parser: Parser | None = None):
+                 seed: int = 0, parser: Parser | None = None, record_start: bool = True):
         self.kb = kb
         self.world = Path(kb.path)
         self.sm = world_semantic_map(kb)
-        self.home = self._home_pose()
+        self.home = self._home_pose(record=record_start)
         start = self._pose_fact("robot_pose") or self.home
         objs = list(scene) if scene is not None else list(load_scene(self.world / "scene.yaml"))
         try:
@@ -255,7 +283,11 @@ class RobotSession:
         except SimError:
             self.sim = SimRobot(self.sm, self.home, objs, seed=seed)
         self._saved_pose = self._pose_fact("robot_pose")
-        self._save_pose()
+        if record_start:
+            self._save_pose()
+        elif self._saved_pose is None:
+            # nothing to write until the robot moves: it stands where a new session starts
+            self._saved_pose = (round(self.sim.x, 3), round(self.sim.y, 3), round(self.sim.theta, 4))
         self.run = PlanRun(plan or default_plan())
         self.parser = _StateParser(parser or default_parser(), self)
         self.dialogue = Dialogue(kb, RobotExecutor(self), self.parser)  # type: ignore[arg-type]
@@ -274,27 +306,12 @@ class RobotSession:
             return tuple(float(v) for v in p.args)  # type: ignore[return-value]
         return None
 
-    def _home_pose(self) -> tuple[float, float, float]:
+    def _home_pose(self, record: bool = True) -> tuple[float, float, float]:
         home = self._pose_fact("home_pose")
         if home is not None:
             return home
-        # the hub: the dynamic node of the area with the most doors (the corridor)
-        doors: dict[str, int] = {}
-        for a in self.kb.query(term("door_between", Var("D"), Var("A"), Var("B"))):
-            for k in ("A", "B"):
-                doors[a[k]] = doors.get(a[k], 0) + 1
-        areas = [a.name for a in self.sm.tags.areas]
-        if not areas:
-            raise RobotError(f"{self.world} has no areas: the robot has no place to call home")
-        hub = max(areas, key=lambda n: (doors.get(n, 0), -areas.index(n)))
-        node = self.sm.dynamic_node(hub)
-        if node is not None:
-            n = self.sm.topology.nodes[node]
-            home = (float(n["x"]), float(n["y"]), float(n["theta"]))
-        else:
-            tag = self.sm.tags.area(hub)
-            home = (tag.x, tag.y, tag.theta)
-        if not self.kb.readonly:
+        home = default_home(self.kb, self.sm)
+        if record and not self.kb.readonly:
             self.kb.assert_(term("home_pose", term("pose", *home)))
         return home
 
@@ -307,6 +324,76 @@ class RobotSession:
             self.kb.retract_all(term("robot_pose", Var("_")))
             self.kb.assert_(term("robot_pose", term("pose", *p)))
         self._saved_pose = p
+
+    # -- a server's hooks: another handle of the world, a go-to without words
+    def attach(self, kb: Any, *, changed: bool = True) -> None:
+        """Go on over ``kb``, another open handle of the same world.
+
+        A server that opens the world for writing only while it answers a request
+        (so that other commands can write between requests) calls this with each new
+        handle.  The plan's marking, the dialogue's open question, the person and
+        the observation stay.  With ``changed`` (another process wrote meanwhile)
+        the semantic map is taken again from the KB (the simulator restarts at the
+        robot's pose when the metric map itself changed), and the robot is put where
+        ``robot_pose/1`` now says, when that is free space.
+        """
+        self.kb = kb
+        self.dialogue.kb = kb
+        if not changed:
+            return
+        import numpy as np
+        self.sm = world_semantic_map(kb)
+        self.home = self._home_pose(record=False)
+        pose = (self.sim.x, self.sim.y, self.sim.theta)
+        fact = self._pose_fact("robot_pose")
+        if fact is not None and (self._saved_pose is None or
+                                 any(abs(a - b) > 1e-3 for a, b in zip(fact, self._saved_pose))):
+            pose = fact
+        if self.sm.map.free.shape != self.sim.map.free.shape or not np.array_equal(self.sm.map.free, self.sim.map.free):
+            scene = list(self.sim.scene.values())
+            try:
+                self.sim = SimRobot(self.sm, pose, scene, seed=self.sim.seed)
+            except SimError:
+                self.sim = SimRobot(self.sm, self.home, scene, seed=self.sim.seed)
+            self.following = False
+        else:
+            self.sim.set_map(self.sm)
+            if pose is fact and self.sim.free(fact[0], fact[1]):
+                self.sim.x, self.sim.y = float(fact[0]), float(fact[1])
+                self.sim.theta = math.atan2(math.sin(fact[2]), math.cos(fact[2]))
+                self.sim.trail.append((self.sim.x, self.sim.y))
+        if fact is not None:
+            self._saved_pose = tuple(fact)  # type: ignore[assignment]
+
+    def go_to(self, symbol: str) -> Turn:
+        """Send the robot to a known area, object or place, as a go-to button does.
+
+        The same as saying "go to ..." with the referent already chosen: an open
+        question is dropped first, as a new command drops it, then the plan's
+        ``GoToPlace`` fires (or the robot says why it cannot).
+        """
+        if not self._started:
+            self.start()
+        lead = ""
+        if self.run.in_state(State.CONFIRM) or self.run.in_state(State.HELP):
+            dropped = self.signature
+            self.command(Condition.NO)
+            self.signature = None
+            lead = f"(I forget {self._the_phrase(dropped.phrase)}.) " if dropped else ""
+        elif self.run.in_state(State.TAGGING):
+            self.command(Condition.NO)
+            lead = "(I stop tagging.) "
+        self.dialogue.pending = None
+        name = self._name(symbol)
+        a = self.kb.query_one(term("position", symbol, Var("P")))
+        if a is None:
+            reply = f"I do not know where {name} is."
+        else:
+            reply = self.command(Condition.GO_TO_PLACE, target=name, pose=a["P"], symbol=symbol)
+        turn = Turn(f"go to {name}", action=GAction.GO_TO.value, reply=lead + reply)
+        self._save_pose()
+        self.log.append(turn)
+        return turn
 
     # -- the plan
     def context(self) -> Context:
@@ -570,6 +657,11 @@ class RobotSession:
             return self._query(text)
         if not text:
             return self.dialogue.handle(text)
+        if self.dialogue.proposal is not None:
+            if self._yes_no(text) == "yes":
+                # the user confirmed the fallback's reading: act on it as on a parsed command
+                return self._act(text, self.dialogue.accept_proposal(), "", confirmed=True)
+            return self.dialogue.handle(text)  # "no", or a new command instead
         lead = ""
         if self.run.in_state(State.CONFIRM) or self.run.in_state(State.HELP):
             answer = self._yes_no(text)
@@ -591,6 +683,10 @@ class RobotSession:
             frames = self.parser.parse(text)
         except ParseError:
             return self._prefixed(lead, self.dialogue.handle(text))
+        return self._act(text, frames, lead)
+
+    def _act(self, text: str, frames: list[Frame], lead: str, confirmed: bool = False) -> Turn:
+        """Carry out parsed frames (or, ``confirmed``, the fallback's frames the user said yes to)."""
         if len(frames) == 1:
             f = frames[0]
             if f.name is FrameName.CATEGORIZATION:
@@ -608,7 +704,7 @@ class RobotSession:
         if self.run.in_state(State.TAGGING):
             self.command(Condition.NO)
             lead += "(I stop tagging.) "
-        return self._prefixed(lead, self.dialogue.handle(text))
+        return self._prefixed(lead, self.dialogue.act(text, frames) if confirmed else self.dialogue.handle(text))
 
     def _prefixed(self, lead: str, turn: Turn) -> Turn:
         return replace(turn, reply=lead + turn.reply) if lead else turn

@@ -27,6 +27,7 @@ Everything is seeded: the same world and script give the same motion.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -349,6 +350,8 @@ class SimRobot:
                                      cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
         self.clear = dist * self.map.resolution > 0.12
         self.trail: list[tuple[float, float]] = [(self.x, self.y)]
+        #: the last routes driven, newest last (a viewer draws their topological waypoints)
+        self.routes: deque[Route] = deque(maxlen=16)
         self.odometer = 0.0
         self.clock = 0.0
         self._looks = 0
@@ -430,6 +433,7 @@ class SimRobot:
 
     def drive(self, route: Route) -> None:
         """Drive the route's metric path, then turn to its last waypoint's heading."""
+        self.routes.append(route)
         step = self.speed * self.dt
         for px, py in route.path:
             d = math.hypot(px - self.x, py - self.y)

@@ -3,9 +3,15 @@
 ``semmap serve -w W`` starts :class:`WebServer` (the standard library's
 ``ThreadingHTTPServer``) on 127.0.0.1.  The page (``semmap/web/``: HTML, JS,
 CSS, no build step, no CDN) draws the metric map, rooms, cells, objects, doors,
-the topological graph, the place graph when the world has one, the robot's
-pose and place, a go-to button per area, object and place, a command box and,
-with ``--allow-prolog``, a Prolog query box.
+the topological graph, the place graph when the world has one, the simulated
+robot, the person with it and the path it last drove, a go-to button per area,
+object and place, a command box, the simulated user's controls (walk to, point
+the laser at) and, with ``--allow-prolog``, a Prolog query box.
+
+The robot is one :class:`semmap.robot.RobotSession` per served world: the
+paper's plan, dialogue and simulated robot.  Go-to buttons, commands and the
+user's controls all go through it, so asking for help, following, tagging with
+the laser dot and confirming work from the page as they do in ``semmap run``.
 
 API (JSON in and out; every state-changing request is a POST carrying the
 page's CSRF token in the ``X-CSRF-Token`` header):
@@ -16,18 +22,21 @@ page's CSRF token in the ``X-CSRF-Token`` header):
 ``GET /api/version``        ``{"version": n}``: n grows when the world changes
 ``GET /api/map.png``        the occupancy map, row 0 at the top
 ``GET /api/rooms.png``      the areas, one translucent colour each
-``POST /api/goto``          ``{"target": name}``: move the robot, return the route
+``POST /api/goto``          ``{"target": name}``: the robot drives there
 ``POST /api/command``       ``{"text": line}``: the turn (frames, grounding, reply)
+``POST /api/walk``          ``{"target": name | [x, y]}``: the user walks there
+``POST /api/point``         ``{"target": name}``: the user points the laser at it
 ``POST /api/query``         ``{"goal": text}``: only with ``--allow-prolog``
 ==========================  ===================================================
 
 The server never holds the world's write lock between requests: it keeps a
-read-only :class:`~kb.store.WorldKB` and opens the world for writing only for
-the instant of a move, so ``semmap tag`` or ``semmap assert`` in another
-process still work; the page sees their changes through the version counter,
-which follows the world files' size and mtime.  Every KB and planning call
-runs on one worker thread (one Prolog engine, one writer), whatever thread
-the request came in on.
+read-only :class:`~kb.store.WorldKB` and opens the world for writing only
+while a robot request runs (the session is attached to each new handle and
+told when another process wrote meanwhile), so ``semmap tag`` or ``semmap
+assert`` in another process still work; the page sees their changes through
+the version counter, which follows the world files' size and mtime.  Every KB,
+planning and simulator call runs on one worker thread (one Prolog engine, one
+writer), whatever thread the request came in on.
 """
 
 from __future__ import annotations
@@ -42,7 +51,7 @@ import os
 import re
 import secrets
 import socket
-from dataclasses import dataclass
+from collections import deque
 from pathlib import Path
 from typing import Any, Callable
 from urllib.parse import urlsplit
@@ -188,93 +197,51 @@ def _hex(bgr) -> str:
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
-
-
-@dataclass(frozen=True)
-class _Move:
-    """What a go-to did: the route (JSON form) and the pose the robot ends at."""
-
-    route: dict[str, Any]
-    pose: tuple[float, float, float]
-
-
-class _CurrentKB:
-    """The view's current read-only KB, whichever it is after a reload (for Dialogue)."""
-
-    def __init__(self, view: "WorldView"):
-        self._view = view
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._view.kb, name)
-
-
-class _RobotExecutor:
-    """The Dialogue's executor: moves the simulated robot of the view."""
-
-    def __init__(self, view: "WorldView"):
-        self.view = view
-
-    def go_to(self, target: str, pose: Compound | None) -> str:
-        xyz = _pose(pose)
-        if xyz is None:
-            return f"I know {target}, but not where it is."
-        try:
-            move = self.view._move((xyz[0], xyz[1], xyz[2]), target)
-        except SemmapError as e:
-            return f"I cannot go to {target}: {e}"
-        return f"Going to {target} ({move.route['length']:.1f} m)."
-
-    def follow(self) -> str:
-        return "I would follow you, but a simulated robot has no one to follow."
-
-    def turn(self, direction: str) -> str:
-        d = (direction or "").lower()
-        delta = math.pi / 2 if "left" in d else -math.pi / 2 if "right" in d else \
-            math.pi if "around" in d or "back" in d else None
-        if delta is None:
-            return f"Which way? Say left, right or around{f', not {direction}' if direction else ''}."
-        x, y, th = self.view.robot_pose()
-        self.view._set_robot((x, y, _wrap(th + delta)))
-        return f"Turning {direction}."
-
-    def home(self) -> str:
-        home = self.view.home_pose()
-        if home is None:
-            return "I have no home pose (home_pose/1) in this world."
-        try:
-            move = self.view._move(home, "home")
-        except SemmapError as e:
-            return f"I cannot go home: {e}"
-        return f"Going home ({move.route['length']:.1f} m)."
-
-    def stop(self) -> str:
-        return "Stopped."
-
-    def resume(self) -> str:
-        return "Nothing to resume: I have arrived."
-
-
 # ----- the world, as the page sees it ---------------------------------------------
 
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_CONVERSATION = 40  # turns the page shows
+
+
+def _stage_shown(line: str) -> str:
+    """A stage direction as the page shows it: what the user did, not script syntax."""
+    m = re.match(r"^\[\s*(walks to|points at)\s+(.+?)\s*\]$", line)
+    if not m:
+        return line
+    what = m.group(2)
+    xy = what.split(",")
+    if len(xy) == 2:
+        try:
+            what = f"({float(xy[0]):.2f}, {float(xy[1]):.2f})"
+        except ValueError:
+            pass
+    return f"(you walk to {what})" if m.group(1) == "walks to" else f"(you point the laser at {what})"
+
+
 class WorldView:
-    """One world folder seen by the web page: read, draw, move the robot, talk.
+    """One world folder seen by the web page: read, draw, drive the simulated robot, talk.
+
+    The robot is a :class:`semmap.robot.RobotSession` (the plan, the dialogue, the
+    simulated robot), made at the first request that needs it and kept for the
+    server's life; the world is opened for writing only while such a request runs
+    (:meth:`_session_turn`), so other commands can write between requests.
 
     Not thread-safe by itself: :class:`WebServer` calls it from one worker thread.
 
     Args:
         world: the world folder (built: it has ``map.yaml`` and ``tags.yaml``).
         allow_prolog: whether the Prolog query box answers.
+        seed: seeds the simulated robot's sensors.
 
     Raises:
         KBError: no world there, or it is damaged.
         MapError: the world has not been built.
     """
 
-    def __init__(self, world: str | os.PathLike, allow_prolog: bool = False):
+    def __init__(self, world: str | os.PathLike, allow_prolog: bool = False, seed: int = 0):
         self.path = Path(world)
         self.allow_prolog = allow_prolog
+        self.seed = seed
         if not self.path.is_dir():
             raise KBError(f"no world at {self.path}: create one with `semmap init -w {self.path}`")
         if not (self.path / SNAPSHOT).exists() and not (self.path / JOURNAL).exists():
@@ -291,11 +258,10 @@ class WorldView:
         self._signature = self._files_signature()
         self._sm: Any = None
         self._sm_signature: tuple = ()
-        self._robot: tuple[float, float, float] | None = None
-        self._assumed = False
+        self.session: Any = None           # the RobotSession, from the first request that drives
+        self._session_signature: tuple = ()  # the world files when the session last let go of them
         self.last_route: dict[str, Any] | None = None
-        self._turn_routes: list[dict[str, Any]] = []
-        self._dialogue: Any = None
+        self.conversation: deque[dict[str, str]] = deque(maxlen=_CONVERSATION)
         self._images: dict[str, tuple[tuple, bytes]] = {}
         self._facts = {(a["N"], a["A"]) for a in
                        self.kb.query(term("schema_predicate", Var("N"), Var("A"), Var("_")))}
@@ -323,8 +289,6 @@ class WorldView:
             old.close()
             self._signature = sig
             self.version += 1
-            if not self._assumed:
-                self._robot = None  # read it again from the KB
         return self.version
 
     def close(self) -> None:
@@ -341,26 +305,24 @@ class WorldView:
         return self._sm
 
     # -- the robot
-    def robot_pose(self) -> tuple[float, float, float]:
-        """Where the robot is: its robot_pose/1 fact; without one, the first area's node."""
-        if self._robot is None:
-            a = self.kb.query_one(term("robot_pose", Var("P")))
-            p = _pose(a["P"]) if a else None
-            if p is not None:
-                self._robot, self._assumed = (p[0], p[1], p[2]), False
-            else:
-                self._robot, self._assumed = self._start_pose(), True
-        return self._robot
+    def robot_pose(self) -> tuple[tuple[float, float, float], bool]:
+        """Where the robot is, and whether that is assumed.
 
-    def _start_pose(self) -> tuple[float, float, float]:
+        The KB's robot_pose/1 (the session journals it after every motion); without
+        one, where a robot session starts: home_pose/1, or else the hub
+        (:func:`semmap.robot.default_home`), and the pose is "assumed"."""
+        a = self.kb.query_one(term("robot_pose", Var("P")))
+        p = _pose(a["P"]) if a else None
+        if p is not None:
+            return (p[0], p[1], p[2]), False
         home = self.home_pose()
-        if home is not None:
-            return home
-        for a in self.kb.query(term("topo_node", Var("N"), "dynamic", Var("P"), Var("A"))):
-            p = _pose(a["P"])
-            if p is not None:
-                return (p[0], p[1], p[2])
-        return (0.0, 0.0, 0.0)
+        if home is None:
+            from semmap.robot import default_home
+            try:
+                home = default_home(self.kb, self.semantic_map())
+            except SemmapError:
+                home = (0.0, 0.0, 0.0)
+        return home, True
 
     def home_pose(self) -> tuple[float, float, float] | None:
         """The world's home_pose/1, or None."""
@@ -368,20 +330,86 @@ class WorldView:
         p = _pose(a["P"]) if a else None
         return (p[0], p[1], p[2]) if p else None
 
-    def _set_robot(self, pose: tuple[float, float, float]) -> None:
-        """Make ``pose`` the robot's pose: robot_pose/1 replaced in one journal record."""
-        fact = term("robot_pose", term("pose", round(pose[0], 4), round(pose[1], 4), round(pose[2], 4)))
+    def scene(self) -> dict[str, Any]:
+        """The objects present in the building (the world's ``scene.yaml``), by name."""
+        if self.session is not None:
+            return dict(self.session.sim.scene)
+        from semmap.sim import load_scene
+        try:
+            return {o.name: o for o in load_scene(self.path / "scene.yaml")}
+        except SemmapError:
+            return {}
+
+    def _session_turn(self, act: Callable[[Any], Any], target: str) -> dict[str, Any]:
+        """Open the world for writing, let the robot session do ``act``, let the world go.
+
+        The session is made at the first call; at later calls it is attached to the
+        new handle, and told when another process wrote meanwhile.  What the robot
+        drove (its trail and the routes' waypoints) becomes the route drawn.
+
+        Raises:
+            WebError: (409) the world is open for writing elsewhere, or the robot
+                cannot start on this world; nothing changed then.
+        """
+        from semmap.robot import RobotSession
         try:
             kb = WorldKB.open(self.path)
         except KBError as e:
-            raise WebError(f"cannot move the robot: {e}", 409) from None
+            raise WebError(f"the robot cannot act now: {e}", 409) from None
         try:
-            with kb.transaction():
-                kb.retract_all(term("robot_pose", Var("_")))
-                kb.assert_(fact)
+            if self.session is None:
+                try:
+                    self.session = RobotSession(kb, seed=self.seed, record_start=False)
+                except SemmapError as e:
+                    raise WebError(f"the robot cannot start on this world: {e}", 409) from None
+                greeting = self.session.start()
+                self.conversation.append({"user": "", "robot": greeting, "action": "WELCOME"})
+            else:
+                self.session.attach(kb, changed=self._files_signature() != self._session_signature)
+            sim = self.session.sim
+            sim.trail[:] = [(sim.x, sim.y)]
+            sim.routes.clear()
+            odometer = sim.odometer
+            turn = act(self.session)
+            sim = self.session.sim
+            driven = sim.odometer - odometer
+            route = self._driven(sim, target, driven) if driven > 1e-6 else None
         finally:
             kb.close()
-        self._robot, self._assumed = pose, False
+            self._session_signature = self._files_signature()
+        if route is not None:
+            self.last_route = route
+        out = turn.to_json()
+        out["utterance"] = _stage_shown(out["utterance"])
+        out["question"] = bool(turn.question) or self._asking()
+        self.conversation.append({"user": out["utterance"], "robot": out["reply"], "action": out["action"]})
+        self.refresh()
+        out.update(route=route, robot=self._robot_json(), person=self._person_json(), version=self.version)
+        return out
+
+    def _driven(self, sim: Any, target: str, length: float) -> dict[str, Any]:
+        """The route drawn: the trail the simulated robot drove and its routes' waypoints."""
+        trail = list(sim.trail)
+        if math.dist(trail[-1], (sim.x, sim.y)) > 1e-6:
+            trail.append((sim.x, sim.y))
+        waypoints: list[dict[str, Any]] = []
+        for r in sim.routes:
+            for i, w in enumerate(r.waypoints):
+                if i == 0 and waypoints:
+                    continue  # a leg starts where the previous one ended
+                waypoints.append({"name": "robot" if not waypoints else w.name,
+                                  "pose": [round(v, 4) for v in w.pose], "behaviour": w.behaviour})
+        return {"target": target, "kind": "drive" if waypoints else "follow",
+                "path": [[round(x, 4), round(y, 4)] for x, y in trail],
+                "waypoints": waypoints, "length": round(length, 3)}
+
+    def _asking(self) -> bool:
+        """Whether the robot waits for an answer to its question."""
+        s = self.session
+        if s is None:
+            return False
+        from semmap.behaviour import State
+        return s.run.in_state(State.CONFIRM) or s.run.in_state(State.HELP) or s.dialogue.pending is not None
 
     def targets(self) -> dict[str, str]:
         """Every go-to target: name -> kind (area, object, place)."""
@@ -394,72 +422,75 @@ class WorldView:
                     out.setdefault(a["N"], kind)
         return out
 
-    def _move(self, target, name: str) -> _Move:
-        """Plan from the robot to ``target`` (a name or (x, y, theta)) and move it there."""
-        from mapping.planning import plan_route
-        sm = self.semantic_map()
-        start = self.robot_pose()
-        route = plan_route(sm, start, target)
-        end = route.waypoints[-1].pose
-        self._set_robot((float(end[0]), float(end[1]), float(end[2])))
-        data = {
-            "target": name,
-            "waypoints": [{"name": w.name, "pose": [round(v, 4) for v in w.pose], "behaviour": w.behaviour}
-                          for w in route.waypoints],
-            "path": [[x, y] for x, y in route.path],
-            "length": route.length,
-        }
-        data["waypoints"][0]["name"] = "robot"
-        data["waypoints"][-1]["name"] = name
-        self.last_route = data
-        self._turn_routes.append(data)
-        return _Move(data, self._robot)  # type: ignore[arg-type]
-
     def go_to(self, target: Any) -> dict[str, Any]:
-        """Send the robot to a named area, object or place.
+        """Send the robot to a named area, object or place (the plan's GoToPlace).
+
+        Returns:
+            The turn (action, reply), the route it drove, the robot, the version.
 
         Raises:
-            WebError: (400) not a name; (404) no such target; (409) no route, or the
-                world is open for writing elsewhere.
+            WebError: (400) not a name; (404) no such target; (409) the world is open
+                for writing elsewhere.
         """
         name = _check_text(target, "target")
-        kind = self.targets().get(name)
-        if kind is None:
+        if name not in self.targets():
             raise WebError(f"unknown target {name!r}: choose an area, object or place of this world", 404)
-        from mapping.occupancy import MapError
-        try:
-            if kind == "place":
-                a = self.kb.query_one(term("position", name, Var("P")))
-                p = _pose(a["P"]) if a else None
-                if p is None:
-                    raise WebError(f"place {name!r} has no position", 409)
-                move = self._move((p[0], p[1], p[2]), name)
-            else:
-                move = self._move(name, name)
-        except MapError as e:
-            raise WebError(str(e), 409) from None
-        self.refresh()
-        return {"route": move.route, "robot": self._robot_json(), "version": self.version}
+        return self._session_turn(lambda s: s.go_to(name), name)
 
     # -- language
     def command(self, text: Any) -> dict[str, Any]:
-        """Answer one plain-language line: frames, grounding, action, reply (and the route)."""
+        """Answer one plain-language line on the robot: frames, grounding, action, reply, route.
+
+        Raises:
+            WebError: (400) a stage direction or a Prolog goal (they have their own
+                controls); (409) the world is open for writing elsewhere.
+        """
         line = _check_text(text, "text", allow_empty=True)
-        if self._dialogue is None:
-            from semmap.dialogue import Dialogue
-            self._dialogue = Dialogue(_CurrentKB(self), executor=_RobotExecutor(self))
-        self._turn_routes = []
-        turn = self._dialogue.handle(line)
-        out = turn.to_json()
-        out["question"] = turn.question
-        routes, self._turn_routes = self._turn_routes, []
-        out["routes"] = routes
-        if len(routes) > 1:  # draw every leg of "go to the lab and then to the kitchen"
-            self.last_route = _joined(routes)
-        self.refresh()
-        out["robot"] = self._robot_json()
-        out["version"] = self.version
-        return out
+        if line.startswith("["):
+            raise WebError("stage directions are not typed here: use the buttons under "
+                           "'You' (walk to, point at) or click the map to walk there")
+        if line.startswith("?-"):
+            raise WebError("Prolog goals go in the Prolog box (start the server with --allow-prolog), "
+                           "not in the command box")
+        return self._session_turn(lambda s: s.handle(line), line)
+
+    # -- the simulated user: what a script's stage directions do
+    def _spot(self, target: Any, field: str) -> str:
+        if isinstance(target, list):
+            if len(target) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                           and math.isfinite(v) for v in target):
+                raise WebError(f"{field} must be a name or [x, y] in metres, got {json.dumps(target)[:80]}")
+            x, y = float(target[0]), float(target[1])
+            if not self.semantic_map().map.contains(x, y):
+                raise WebError(f"({x:.2f}, {y:.2f}) is off the map")
+            return f"{x:.3f},{y:.3f}"
+        name = _check_text(target, field)
+        if not _NAME.match(name):
+            raise WebError(f"{field} {name!r} is not a name of this world")
+        return name
+
+    def walk(self, target: Any) -> dict[str, Any]:
+        """The user walks to an area, an object or [x, y]; a following robot follows.
+
+        Raises:
+            WebError: (400) not a name or point; (404) no such area or object.
+        """
+        spot = self._spot(target, "target")
+        if "," not in spot and self.targets().get(spot) not in ("area", "object") and spot not in self.scene():
+            raise WebError(f"unknown target {spot!r}: walk to an area or an object of this world", 404)
+        return self._session_turn(lambda s: s.handle(f"[walks to {spot}]"), spot)
+
+    def point(self, target: Any) -> dict[str, Any]:
+        """The user points the laser at an object in the building; the robot looks for the dot.
+
+        Raises:
+            WebError: (400) not a name; (404) no such object.
+        """
+        name = _check_text(target, "target")
+        known = {n for n, k in self.targets().items() if k == "object"}
+        if not _NAME.match(name) or (name not in self.scene() and name not in known):
+            raise WebError(f"unknown object {name!r}: point at an object of the building", 404)
+        return self._session_turn(lambda s: s.handle(f"[points at {name}]"), name)
 
     def query(self, goal: Any) -> dict[str, Any]:
         """Run a read-only Prolog goal (only with ``allow_prolog``): at most 50 answers, 2 s."""
@@ -481,7 +512,7 @@ class WorldView:
 
     # -- what the page draws
     def _robot_json(self) -> dict[str, Any]:
-        x, y, th = self.robot_pose()
+        (x, y, th), assumed = self.robot_pose()
         area = None
         try:
             area = self.semantic_map().area_of(x, y)
@@ -493,8 +524,24 @@ class WorldView:
             p = _pose(a["P"])
             if p is not None and math.dist(p[:2], (x, y)) < best:
                 best, place = math.dist(p[:2], (x, y)), a["N"]
+        s = self.session
         return {"pose": [round(x, 4), round(y, 4), round(th, 4)], "area": area, "place": place,
-                "assumed": self._assumed}
+                "assumed": assumed, "state": [p.name for p in s.run.marked()] if s else [],
+                "following": bool(s and s.following), "asking": self._asking()}
+
+    def _person_json(self) -> dict[str, Any] | None:
+        """The simulated user, once the robot has met them (they walk where the page says)."""
+        p = self.session.sim.person if self.session is not None else None
+        if p is None:
+            return None
+        return {"pose": [round(p.x, 4), round(p.y, 4), round(p.heading, 4)]}
+
+    def _scene_json(self, known: set[str]) -> list[dict[str, Any]]:
+        out = []
+        for o in self.scene().values():
+            out.append({"name": o.name, "class": o.type, "pose": [round(o.x, 4), round(o.y, 4), round(o.theta, 4)],
+                        "size": [float(v) for v in o.size], "known": o.name in known})
+        return out
 
     def _labels(self) -> dict[str, list[str]]:
         out: dict[str, list[str]] = {}
@@ -554,6 +601,8 @@ class WorldView:
             "topology": {"nodes": nodes, "edges": edges},
             "places": self._places(labels),
             "robot": self._robot_json(), "route": self.last_route,
+            "person": self._person_json(), "scene": self._scene_json({o["name"] for o in objects}),
+            "conversation": list(self.conversation),
             "prolog": self.allow_prolog,
         }
 
@@ -611,17 +660,6 @@ class WorldView:
             raise WebError(f"cannot encode {name}", 500)
         self._images[name] = (sig, buf.tobytes())
         return self._images[name][1]
-
-
-def _joined(routes: list[dict[str, Any]]) -> dict[str, Any]:
-    """One route of several legs, each leg starting where the previous one ended."""
-    waypoints = list(routes[0]["waypoints"])
-    path = list(routes[0]["path"])
-    for r in routes[1:]:
-        waypoints.extend(r["waypoints"][1:])
-        path.extend(r["path"][1:])
-    return {"target": " then ".join(r["target"] for r in routes), "waypoints": waypoints,
-            "path": path, "length": round(sum(r["length"] for r in routes), 3)}
 
 
 _CONTROL_CHARS = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
@@ -729,6 +767,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             return self._error(421, f"unexpected Host header {self.headers.get('Host')!r}")
         path = urlsplit(self.path).path
         routes = {"/api/goto": ("target", "go_to"), "/api/command": ("text", "command"),
+                  "/api/walk": ("target", "walk"), "/api/point": ("target", "point"),
                   "/api/query": ("goal", "query")}
         try:
             length = int(self.headers.get("Content-Length") or "")
@@ -819,8 +858,11 @@ def _allowed_hosts(host: str, port: int) -> set[str] | None:
 
 
 def make_server(world: str | os.PathLike, *, host: str = "127.0.0.1", port: int = 8000,
-                allow_prolog: bool = False, log: Callable[[str], None] | None = None) -> WebServer:
+                allow_prolog: bool = False, log: Callable[[str], None] | None = None,
+                seed: int = 0) -> WebServer:
     """Open ``world`` and bind its web view to ``host:port`` (port 0: any free port).
+
+    ``seed`` seeds the simulated robot's sensors.
 
     Raises:
         WebError: a port out of range, or one that cannot be bound.
@@ -828,7 +870,7 @@ def make_server(world: str | os.PathLike, *, host: str = "127.0.0.1", port: int 
     """
     if not isinstance(port, int) or not 0 <= port <= 65535:
         raise WebError(f"--port must be 0..65535, got {port}")
-    view = WorldView(world, allow_prolog=allow_prolog)
+    view = WorldView(world, allow_prolog=allow_prolog, seed=seed)
     try:
         return WebServer((host, port), view, log=log)
     except OSError as e:

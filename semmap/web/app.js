@@ -161,6 +161,16 @@
     }
     previous = now;
 
+    // objects in the building that the map does not hold yet (the simulator's scene)
+    const scene = el("g", { id: "scene", class: "layer" }, svg);
+    for (const o of w.scene) {
+      if (o.known) continue;
+      const g = el("g", { class: "scene-object", "data-name": o.name, "data-class": o.class }, scene);
+      el("polygon", { points: pts(footprint(o)) }, g);
+      title(g, `${o.name} (${o.class}): in the building, not yet in the map`);
+      label(g, o.pose[0], o.pose[1] + fs * 0.35, o.name, "scene-label label", fs * 0.7);
+    }
+
     const areas = el("g", { id: "areas", class: "layer" }, svg);
     for (const a of w.areas) {
       const at = a.tag || a.node;
@@ -170,6 +180,15 @@
 
     const route = el("g", { id: "route" }, svg);
     if (w.route && w.route.path.length) drawRoute(route, w.route);
+
+    if (w.person) {
+      const [px, py, ph] = w.person.pose;
+      const pg = el("g", { id: "person", "data-x": px, "data-y": py }, svg);
+      el("circle", { cx: sx(px), cy: sy(py), r: fs * 0.5, class: "person-body" }, pg);
+      el("line", { x1: sx(px), y1: sy(py), x2: sx(px + fs * 0.9 * Math.cos(ph)), y2: sy(py + fs * 0.9 * Math.sin(ph)),
+                   class: "person-heading" }, pg);
+      title(pg, "you (the person with the robot)");
+    }
 
     const r = w.robot;
     const rg = el("g", { id: "robot", "data-x": r.pose[0], "data-y": r.pose[1], "data-theta": r.pose[2] }, svg);
@@ -184,11 +203,14 @@
 
   function drawRoute(g, route) {
     g.replaceChildren();
-    const p = el("polyline", { id: "route-path", points: pts(route.path), "data-target": route.target,
-                               "data-points": route.path.length }, g);
-    title(p, `route to ${route.target}: ${route.length.toFixed(1)} m`);
+    const p = el("polyline", { id: "route-path", class: route.kind, points: pts(route.path),
+                               "data-target": route.target, "data-kind": route.kind,
+                               "data-points": route.path.length, "data-length": route.length }, g);
+    title(p, (route.kind === "follow" ? `followed you to ${route.target}` : `drove to ${route.target}`) +
+          `: ${route.length.toFixed(1)} m`);
     for (const wp of route.waypoints) {
-      el("circle", { class: "waypoint", cx: sx(wp.pose[0]), cy: sy(wp.pose[1]), r: 0.12 }, g);
+      const c = el("circle", { class: "waypoint", "data-name": wp.name, cx: sx(wp.pose[0]), cy: sy(wp.pose[1]), r: 0.12 }, g);
+      title(c, `${wp.name} (${wp.behaviour})`);
     }
   }
 
@@ -206,17 +228,19 @@
     if (r.area) t += ` in ${r.area}`;
     if (r.place) t += `, place ${r.place}`;
     if (r.assumed) t += " (assumed start: no robot_pose yet)";
+    if (r.following) t += " · following you";
+    else if (r.state && r.state.length) t += ` · ${r.state.join(", ")}`;
     return t;
   }
 
-  function buttons(box, items, kind) {
+  function buttons(box, items, kind, act, cls, tip) {
     box.replaceChildren();
     for (const it of items) {
-      const b = html("button", { type: "button", class: "goto " + kind, "data-target": it.name, "data-kind": kind },
-                     box, it.text || it.name);
+      const b = html("button", { type: "button", class: (cls || "goto") + " " + kind, "data-target": it.name,
+                                 "data-kind": kind }, box, it.text || it.name);
       if (it.colour) { b.dataset.colour = it.colour; b.style.borderLeftColor = it.colour; }
-      b.title = `send the robot to ${it.name}`;
-      b.addEventListener("click", () => goTo(it.name));
+      b.title = (tip || "send the robot to ") + it.name;
+      b.addEventListener("click", () => (act || goTo)(it.name));
     }
   }
 
@@ -229,6 +253,14 @@
     const doors = new Set(w.doors.map((d) => d.name));
     buttons($("goto-objects"), w.objects.filter((o) => !doors.has(o.name) && o.approach).map((o) => ({ name: o.name })), "object");
     buttons($("goto-places"), w.places.places.map((p) => ({ name: p.name })), "place");
+    // the simulated user: where they walk, what they point the laser at
+    const walkTo = w.areas.map((a) => ({ name: a.name, text: a.labels[0] || a.name, colour: a.colour }))
+      .concat(w.scene.map((o) => ({ name: o.name })));
+    buttons($("walk-targets"), walkTo, "walk", walk, "walk", "walk to ");
+    buttons($("point-targets"), w.scene.map((o) => ({ name: o.name })), "point", point, "point",
+            "point the laser at ");
+    $("answer").hidden = !w.robot.asking;
+    conversation(w.conversation);
     $("places-block").hidden = !w.places.places.length;
     $("prolog-box").hidden = !w.prolog;
     $("prolog-off").hidden = !!w.prolog;
@@ -241,21 +273,44 @@
     }
   }
 
-  // -- actions
-  async function goTo(name) {
-    status(`planning a route to ${name}…`, "busy");
+  // what the user did: a line they said, or "(you walk to printer1)" from the user's controls
+  const said = (u) => (u.startsWith("(") ? u : `you: ${u}`);
+
+  function conversation(turns) {
+    const ol = $("conversation");
+    ol.replaceChildren();
+    for (const t of turns) {
+      const li = html("li", { "data-action": t.action }, ol);
+      if (t.user) html("div", { class: "said-user" }, li, said(t.user));
+      html("div", { class: "said-robot" }, li, `robot: ${t.robot}`);
+    }
+    ol.scrollTop = ol.scrollHeight;
+  }
+
+  // -- actions: each goes through the robot session and answers with a turn
+  async function act(url, payload, what) {
+    status(`${what}…`, "busy");
     try {
-      const r = await post("/api/goto", { target: name });
-      await reload(r.version);
-      status(`arrived at ${name}: ${r.route.length.toFixed(1)} m, ${r.route.waypoints.length} waypoints`, "ok");
+      const t = await post(url, payload);
+      showTurn(t);
+      await reload(t.version);
+      const moved = t.route ? ` (${t.route.kind === "follow" ? "followed" : "drove"} ${t.route.length.toFixed(1)} m)` : "";
+      status(t.question ? "the robot asks a question: answer it" : `robot: ${t.reply}${moved}`, t.question ? "busy" : "ok");
+      return t;
     } catch (e) {
-      status(`cannot go to ${name}: ${e.message}`, "error");
+      status(`${what}: ${e.message}`, "error");
+      return null;
     }
   }
+  const goTo = (name) => act("/api/goto", { target: name }, `going to ${name}`);
+  const walk = (target) => act("/api/walk", { target: target },
+                               `you walk to ${Array.isArray(target) ? target.map((v) => v.toFixed(1)).join(", ") : target}`);
+  const point = (name) => act("/api/point", { target: name }, `you point the laser at ${name}`);
 
   function showTurn(t) {
     const box = $("turn");
     box.replaceChildren();
+    html("p", { class: "utterance muted" }, box, said(t.utterance));
     html("p", { class: "reply", id: "reply" }, box, `robot: ${t.reply}`);
     html("p", { class: "action muted" }, box, `action: ${t.action}`);
     for (const f of t.frames) {
@@ -279,17 +334,18 @@
 
   async function command(ev) {
     ev.preventDefault();
-    const text = $("command").value;
-    status("thinking…", "busy");
-    try {
-      const t = await post("/api/command", { text: text });
-      showTurn(t);
-      if (t.version !== version) await reload(t.version);
-      status(t.question ? "the robot asks a question: answer in the box" : "done", t.question ? "busy" : "ok");
-      $("command").value = "";
-    } catch (e) {
-      status(`not sent: ${e.message}`, "error");
-    }
+    const t = await act("/api/command", { text: $("command").value }, "thinking");
+    if (t) $("command").value = "";
+  }
+  const answer = (word) => act("/api/command", { text: word }, `answering ${word}`);
+
+  // a click on the map while the robot follows: you walk there
+  function mapClick(ev) {
+    if (!world || !world.robot.following) return;
+    const svg = $("map"), ctm = svg.getScreenCTM();
+    if (!ctm) return;
+    const p = new DOMPoint(ev.clientX, ev.clientY).matrixTransform(ctm.inverse());
+    walk([+(p.x + T.ox).toFixed(3), +(T.H - p.y + T.oy).toFixed(3)]);
   }
 
   async function query(ev) {
@@ -338,6 +394,9 @@
     for (const id of ["show-cells", "show-topology", "show-places", "show-labels"]) $(id).addEventListener("change", layers);
     $("command-form").addEventListener("submit", command);
     $("query-form").addEventListener("submit", query);
+    $("answer-yes").addEventListener("click", () => answer("yes"));
+    $("answer-no").addEventListener("click", () => answer("no"));
+    $("map").addEventListener("click", mapClick);
     try {
       await reload();
       status("ready: pick a place or type a command", "ok");

@@ -45,7 +45,8 @@ def test_goto_moves_robot_and_journals_its_pose(live):
     status, doc = post_json(live, "/api/goto", {"target": "meetingRoom"})
     assert status == 200
     assert doc["robot"]["area"] == "meetingRoom"
-    assert doc["route"]["waypoints"][-1]["name"] == "meetingRoom"
+    assert doc["reply"].startswith("I am in the meeting room")
+    assert doc["route"]["waypoints"][-1]["name"] == "meetingRoom_node"
     assert any(w["behaviour"].startswith("cross_door") for w in doc["route"]["waypoints"])
     pose = _robot_pose(live.world)
     assert pose == Compound("pose", tuple(doc["robot"]["pose"]))
@@ -132,7 +133,7 @@ def test_command_returns_frames_grounding_and_reply(live):
     assert doc["frames"][0]["frame"] == "MOTION"
     assert doc["frames"][0]["elements"]["GOAL"] == "to the lab"
     assert doc["grounding"][0]["referents"][0]["symbol"] == "laboratory"
-    assert doc["robot"]["area"] == "laboratory" and doc["routes"]
+    assert doc["robot"]["area"] == "laboratory" and doc["route"]["kind"] == "drive"
 
 
 def test_command_not_understood_changes_nothing(live):
@@ -234,8 +235,8 @@ def test_place_graph_is_served_and_its_places_are_targets(live):
     world = json.loads(request(live.url, path="/api/world")[2])
     assert {p["name"] for p in world["places"]["places"]} == {"corridor1", "office1"}
     assert len(world["places"]["transitions"]) == 2
-    assert world["robot"]["place"] == "office1"  # the start, in the phd room
-    status, doc = post_json(live, "/api/goto", {"target": "corridor1"})
+    assert world["robot"]["place"] == "corridor1"  # the start: home, in the corridor
+    status, doc = post_json(live, "/api/goto", {"target": "office1"})
     assert status == 200
-    assert doc["robot"]["area"] == "corridor" and doc["robot"]["place"] == "corridor1"
-    assert doc["robot"]["pose"][:2] == [10.0, 6.0]
+    assert doc["robot"]["area"] == "phdRoom" and doc["robot"]["place"] == "office1"
+    assert doc["robot"]["pose"][:2] == [3.0, 2.5]

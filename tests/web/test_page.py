@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
@@ -45,20 +46,39 @@ def test_page_draws_map_rooms_cells_objects_and_graph(page, tmp_path):
     assert (tmp_path / "page.png").stat().st_size > 10000
 
 
-def test_goto_button_moves_robot_and_draws_route(page, live, tmp_path):
+def _polyline(d, selector: str) -> list[tuple[float, float]]:
+    """The points of an SVG polyline, back in map metres (the page flips y)."""
+    return d.execute_script("""
+        const p = document.querySelector(arguments[0]);
+        return Array.from(p.points).map(q => [q.x, q.y]);
+    """, selector)
+
+
+def test_goto_button_moves_robot_along_the_drawn_path(page, live, tmp_path):
     assert _count(page, "#route-path") == 0
+    start = page.find_element(By.ID, "robot")
+    x0, y0 = float(start.get_attribute("data-x")), float(start.get_attribute("data-y"))
     page.find_element(By.CSS_SELECTOR, 'button.goto[data-target="meetingRoom"]').click()
     _wait(page, lambda: _count(page, "#route-path") == 1)
     route = page.find_element(By.CSS_SELECTOR, "#route-path")
     assert route.get_attribute("data-target") == "meetingRoom"
+    assert route.get_attribute("data-kind") == "drive"
     assert int(route.get_attribute("data-points")) > 50
+    assert _count(page, "#route circle.waypoint") >= 4  # robot, both sides of the door, the room's node
     assert "meetingRoom" in page.find_element(By.ID, "robot-status").text
+    assert page.find_element(By.ID, "reply").text.startswith("robot: I am in the meeting room")
     with WorldKB.open(live.world, readonly=True) as kb:
         node = kb.query_one(term("topo_node", "meetingRoom_node", Var("_K"), Var("P"), Var("_A")))["P"]
         pose = kb.query_one(term("robot_pose", Var("P")))["P"]
-    assert pose == node
+    assert pose.args[:2] == pytest.approx(node.args[:2], abs=1e-3)
     robot = page.find_element(By.ID, "robot")
-    assert float(robot.get_attribute("data-x")) == node.args[0]
+    x1, y1 = float(robot.get_attribute("data-x")), float(robot.get_attribute("data-y"))
+    assert (x1, y1) == pytest.approx(pose.args[:2], abs=1e-3)
+    # the path drawn runs from where the robot stood to where it stands now
+    m = live.server.view.semantic_map().map
+    ox, oy, H = m.origin[0], m.origin[1], m.height * m.resolution
+    pts = [(px + ox, H - py + oy) for px, py in _polyline(page, "#route-path")]
+    assert pts[0] == pytest.approx((x0, y0), abs=0.01) and pts[-1] == pytest.approx((x1, y1), abs=0.01)
     page.save_screenshot(str(tmp_path / "route.png"))
 
 
@@ -71,17 +91,57 @@ def test_typed_command_shows_its_frames(page, tmp_path):
     assert frames == ["MOTION", "MOTION"]
     goal = page.find_element(By.CSS_SELECTOR, '#turn .frame tr[data-element="GOAL"] td').text
     assert goal == "to the lab"
-    assert page.find_element(By.ID, "reply").text.startswith("robot: Going to the lab")
+    assert page.find_element(By.ID, "reply").text.startswith("robot: I am in the lab")
     assert "laboratory" in page.find_element(By.CSS_SELECTOR, "#turn .grounding").text
     _wait(page, lambda: "meetingRoom" in page.find_element(By.ID, "robot-status").text)
     page.save_screenshot(str(tmp_path / "command.png"))
 
 
-def test_command_the_robot_cannot_ground_shows_its_question(page):
-    page.find_element(By.ID, "command").send_keys("go to the printer")
-    page.find_element(By.ID, "command-send").click()
-    _wait(page, lambda: _count(page, "#turn .frame") == 1)
-    assert "?" in page.find_element(By.ID, "reply").text
+def _say(d, text: str) -> str:
+    """Type a line into the command box, send it, and return the robot's reply once it shows."""
+    before = d.find_element(By.ID, "conversation").get_attribute("childElementCount")
+    box = d.find_element(By.ID, "command")
+    box.clear()
+    box.send_keys(text)
+    d.find_element(By.ID, "command-send").click()
+    _wait(d, lambda: d.find_element(By.ID, "conversation").get_attribute("childElementCount") != before)
+    return d.find_element(By.ID, "reply").text
+
+
+def _click(d, selector: str) -> str:
+    before = d.find_element(By.ID, "conversation").get_attribute("childElementCount")
+    d.find_element(By.CSS_SELECTOR, selector).click()
+    _wait(d, lambda: d.find_element(By.ID, "conversation").get_attribute("childElementCount") != before, 40)
+    return d.find_element(By.ID, "reply").text
+
+
+def test_go_to_the_printer_gets_the_robots_help_question(page, tmp_path):
+    reply = _say(page, "go to the printer")
+    assert reply.startswith("robot: I don't know where the printer is. Can you show me?")
+    assert page.find_element(By.CSS_SELECTOR, '#turn .frame[data-frame="MOTION"]')
+    assert page.find_element(By.ID, "answer").is_displayed()  # yes / no buttons
+    assert "CHelp" in page.find_element(By.ID, "robot-status").text
+    page.save_screenshot(str(tmp_path / "help.png"))
+
+
+def test_printer_is_shown_to_the_robot_and_added_from_the_page(page, live, tmp_path):
+    assert _count(page, '#scene g.scene-object[data-name="printer1"]') == 1  # in the building only
+    _say(page, "go to the printer")
+    assert _click(page, "#answer-yes") == "robot: I am following you."
+    _wait(page, lambda: _count(page, "#person") == 1)
+    assert _click(page, 'button.walk[data-target="printer1"]').startswith("robot: I followed you")
+    route = page.find_element(By.CSS_SELECTOR, "#route-path")
+    assert route.get_attribute("data-kind") == "follow" and float(route.get_attribute("data-length")) > 3
+    page.save_screenshot(str(tmp_path / "followed.png"))
+    assert "What is it?" in _click(page, 'button.point[data-target="printer1"]')
+    assert _say(page, "this is the printer") == "robot: Is this the printer?"
+    assert _say(page, "yes").startswith("robot: Thank you: I added the printer (printer1)")
+    _wait(page, lambda: _count(page, '#objects g.object[data-name="printer1"]') == 1)
+    assert _count(page, '#scene g.scene-object[data-name="printer1"]') == 0
+    assert _say(page, "go to the printer").startswith("robot: I am at the printer")
+    with WorldKB.open(live.world, readonly=True) as kb:
+        assert kb.query_one(term("instance_of", "printer1", "Printer")) is not None
+    page.save_screenshot(str(tmp_path / "added.png"))
 
 
 def test_object_moved_elsewhere_is_redrawn_live(page, live):
@@ -143,8 +203,28 @@ def test_place_graph_is_drawn_with_a_button_per_place(page, live, tmp_path):
     _wait(page, lambda: _count(page, "#places circle.place") == 2)
     assert _count(page, "#places line.place-edge") == 1
     assert _count(page, "button.goto.place") == 2
-    assert "place office1" in page.find_element(By.ID, "robot-status").text  # the start
-    page.find_element(By.CSS_SELECTOR, 'button.goto[data-target="corridor1"]').click()
-    _wait(page, lambda: "place corridor1" in page.find_element(By.ID, "robot-status").text)
-    _wait(page, lambda: "arrived" in page.find_element(By.ID, "status").text)
+    assert "place corridor1" in page.find_element(By.ID, "robot-status").text  # the start: home
+    page.find_element(By.CSS_SELECTOR, 'button.goto[data-target="office1"]').click()
+    _wait(page, lambda: "place office1" in page.find_element(By.ID, "robot-status").text)
+    _wait(page, lambda: "robot: I am at" in page.find_element(By.ID, "status").text)
     page.save_screenshot(str(tmp_path / "places.png"))
+
+
+def test_click_on_the_map_walks_you_there_and_the_robot_follows(page, live, tmp_path):
+    _say(page, "follow me")
+    _wait(page, lambda: "following you" in page.find_element(By.ID, "robot-status").text)
+    # a click on the corridor at (6.0, 6.0) m: from map metres to the SVG's screen position
+    before = page.find_element(By.ID, "conversation").get_attribute("childElementCount")
+    page.execute_script("""
+        const svg = document.getElementById('map');
+        const H = svg.viewBox.baseVal.height, [x, y, ox, oy] = arguments;
+        const p = new DOMPoint(x - ox, H - (y - oy)).matrixTransform(svg.getScreenCTM());
+        svg.dispatchEvent(new MouseEvent('click', {clientX: p.x, clientY: p.y, bubbles: true}));
+    """, 6.0, 6.0, *live.server.view.semantic_map().map.origin[:2])
+    _wait(page, lambda: page.find_element(By.ID, "conversation").get_attribute("childElementCount") != before, 40)
+    assert page.find_element(By.ID, "reply").text.startswith("robot: I followed you")
+    person = page.find_element(By.ID, "person")
+    assert (float(person.get_attribute("data-x")), float(person.get_attribute("data-y"))) == \
+        pytest.approx((6.0, 6.0), abs=0.05)
+    assert page.find_element(By.CSS_SELECTOR, "#route-path").get_attribute("data-kind") == "follow"
+    page.save_screenshot(str(tmp_path / "walked.png"))
