@@ -249,6 +249,15 @@ class FrameBuilder(Transformer):
             return _Element(_ELEMENT_RULES[name], meta.start_pos, meta.end_pos, nested)
         return Tree(data, children, meta)
 
+    def copula_frame(self, name: FrameName, children: list, subject: str) -> list[Frame]:
+        """A statement frame ("X is Y"): its SUBJECT renamed, the copula its lexical unit."""
+        cop = next((p for p in _flatten(children) if isinstance(p, _Copula)), None)
+        frames = self.frame(name, children, {"SUBJECT": subject})
+        head = frames[0]
+        frames[0] = Frame(head.name, head.elements,
+                          self.span(cop.start, cop.end).lower() if cop else "", self.text)
+        return frames
+
     def frame(self, name: FrameName, children: list, rename: dict | None = None) -> list[Frame]:
         """One frame from a rule's children, followed by the frames nested in its elements."""
         parts = list(_flatten(children))
@@ -286,13 +295,7 @@ class FrameBuilder(Transformer):
                      self.span(cop.start, cop.end).lower(), self.text)
 
     def being_located(self, children: list) -> list[Frame]:
-        parts = list(_flatten(children))
-        cop = next((p for p in parts if isinstance(p, _Copula)), None)
-        frames = self.frame(FrameName.BEING_LOCATED, children, {"SUBJECT": "THEME"})
-        head = frames[0]
-        frames[0] = Frame(head.name, head.elements,
-                          self.span(cop.start, cop.end).lower() if cop else "", self.text)
-        return frames
+        return self.copula_frame(FrameName.BEING_LOCATED, children, "THEME")
 
     being_there = being_located
 
@@ -428,13 +431,7 @@ class CategorizationFrames(FrameBuilder):
     """Transformer of the categorization grammar set."""
 
     def categorization(self, children: list) -> list[Frame]:
-        parts = list(_flatten(children))
-        cop = next((p for p in parts if isinstance(p, _Copula)), None)
-        frames = self.frame(FrameName.CATEGORIZATION, children, {"SUBJECT": "ITEM"})
-        head = frames[0]
-        frames[0] = Frame(head.name, head.elements,
-                          self.span(cop.start, cop.end).lower() if cop else "", self.text)
-        return frames
+        return self.copula_frame(FrameName.CATEGORIZATION, children, "ITEM")
 
 
     @v_args(meta=True)

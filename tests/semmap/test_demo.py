@@ -19,21 +19,6 @@ from semmap.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    from semmap.cli_mapping import init_example
-    path = tmp_path_factory.mktemp("office") / "world"
-    init_example(path, "office")
-    return path
-
-
-@pytest.fixture
-def office(built, tmp_path):
-    path = tmp_path / "world"
-    shutil.copytree(built, path)
-    return path
-
-
 def _snapshot(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
 

@@ -19,21 +19,6 @@ from semmap.robot import GREETING, RobotSession
 TAG_PRINTER = ["go to the printer", "yes", "[walks to printer1]", "[points at printer1]", "this is the printer"]
 
 
-@pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    from semmap.cli_mapping import init_example
-    path = tmp_path_factory.mktemp("office") / "world"
-    init_example(path, "office")
-    return path
-
-
-@pytest.fixture
-def office(built, tmp_path):
-    path = tmp_path / "world"
-    shutil.copytree(built, path)
-    return path
-
-
 def _talk(world: Path, lines: list[str]) -> tuple[list[str], "RobotSession"]:
     kb = WorldKB.open(world)
     session = RobotSession(kb)
