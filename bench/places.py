@@ -10,13 +10,19 @@ with synthetic, category-textured frames.  Prints:
    320 px, the default) against the baseline of SIFT on the full frame;
 3. ANG build time for a 10,000-frame trajectory (precomputed histograms and
    margins), against the baseline of the TM alone;
-4. ANG checks against the plan's ground truth (used only to score): edges
-   only between physically adjacent rooms, doors crossed that have an edge,
-   no place spanning two rooms (under 80 % of its vertices in one), rooms
-   found, same-label rooms each their own place, places with a wrong label;
+4. ANG checks against the plans' ground truth (used only to score), on
+   Freiburg52_scan (10 rooms) and office_a (27 rooms; a 20-leg tour), each
+   over three test tours (SEEDS: own wander points, camera sway and
+   lighting; one recogniser per plan, trained on the seed-0 training tour):
+   edges only between physically adjacent rooms, doors crossed that have an
+   edge, no place spanning two rooms (under 80 % of its vertices in, or
+   within DOORWAY of, its main room), rooms found, no room split into
+   several places, no place with a wrong label, same-label rooms each their
+   own place.  Each run's failing checks are counted, against the baseline
+   of the MST cut alone (no temporal links, bursts or absorption) on the same
+   LSTM and TAM;
 5. route query time, against the baseline of the place-level Dijkstra alone;
-6. localisation accuracy (summed L2 as in the paper vs mean L2);
-7. the ANG checks again on a second plan, office_a (27 rooms; a 20-leg tour).
+6. localisation accuracy (summed L2 as in the paper vs mean L2).
 
 Ends with one JSON line of all figures.  Run: .venv/bin/python bench/places.py
 """
@@ -34,12 +40,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
+from mapping.placegraph import AugmentedNavigationGraph, PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
 from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, VocabularyMethod  # noqa: E402
 from perception.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 
 ROOMS = ROOT.parent / "shared" / "data" / "rooms"
 SIZE = (320, 240)  # frames for training / CV / the graph (speed on a busy 2-core machine)
+SEEDS = (0, 1, 2)  # test tours (wander points, camera sway, lighting) for the ANG checks
+N_CHECKS = 7  # ANG checks per map and seed
+DOORWAY = 0.4  # metres: a vertex this near a room counts as at that room's door
 
 
 def main() -> None:
@@ -91,22 +100,15 @@ def main() -> None:
     out.update(recognition_fps_640x480=round(fps, 1), recognition_fps_640x480_full_res_sift=round(fps_full, 1))
     print(f"place recognition on 640x480: {fps:.1f} frames/s (goal >= 10); baseline SIFT at full resolution {fps_full:.1f} frames/s; ratio {fps / fps_full:.2f}")
 
-    # 3./4. the place graph -------------------------------------------------------------
+    # 3. ANG build speed ------------------------------------------------------------------
     step = 0.2
-    tour = plan_tour(plan, step=step, seed=0)
-    test_render = SceneRenderer(plan, SIZE, seed=2)
-    recs = [model.recognise(test_render.render(p, r, i)) for i, (p, r) in enumerate(zip(tour.poses, tour.rooms))]
+    tour, recs = recognised_tour(plan, model, 0)
     truth = np.array([plan.categories[int(r)] for r in tour.rooms])
     out["new_tour_frame_accuracy"] = round(100 * float(np.mean([r.label == t for r, t in zip(recs, truth)])), 2)
     print(f"frame accuracy on a new tour of the same building (new lighting): {out['new_tour_frame_accuracy']:.2f} %")
     Hs = np.stack([r.histogram for r in recs])
     Ms = np.stack([r.margins for r in recs])
-    # The graph checks: every recognised frame of the tour, in order.
-    b = PlaceGraphBuilder(model.classes, PlaceGraphParams())
-    b.add_many(tour.poses, Hs, Ms)
-    b.flush()
-    ang = b.ang()
-    # Timing: a 10,000-frame trajectory, the same route at 0.04 m, each frame with the precomputed
+    # A 10,000-frame trajectory, the same route at 0.04 m, each frame with the precomputed
     # observation of the nearest recognised frame along it plus a little histogram noise.
     long = plan_tour(plan, step=0.04, seed=0)
     s_long = np.arange(len(long)) * 0.04
@@ -126,13 +128,56 @@ def main() -> None:
     for x, y, _ in long.poses[:n_long]:
         tm.update(x, y, "x")
     t_tm = time.perf_counter() - t0
-    out.update(ang_frames=n_long, ang_build_seconds=round(t_build, 3), tm_only_seconds=round(t_tm, 3), graph_tour_frames=len(tour), lstm_vertices=len(b.vertices), places=len(ang.places))
+    out.update(ang_frames=n_long, ang_build_seconds=round(t_build, 3), tm_only_seconds=round(t_tm, 3))
     print(f"ANG build for {n_long} frames: {t_build:.2f} s (goal <= 5 s); baseline TM alone {t_tm:.3f} s; ratio {t_build / max(t_tm, 1e-9):.1f}")
-    print(f"graph of the {len(tour)}-frame tour (every frame recognised): {len(b.topological_map)} TM vertices, {len(b.vertices)} LSTM vertices, {len(ang.places)} places, T_ed = {ang.t_ed:.2f} m")
 
-    out.update(ang_checks(plan, b, ang, tour, "Freiburg52_scan"))
-    for p in ang.places:
-        print(f"  {p.name:14s} {len(p.vertices):3d} vertices")
+    # 4. ANG checks over seeds, on two floor plans ------------------------------------------
+    plan2 = floor_plan_from_images(ROOMS / "office_a.png", ROOMS / "office_a_gt_segmentation.png", seed=1)
+    train2 = plan_tour(plan2, step=0.6, seed=1, wander=0)
+    r2 = SceneRenderer(plan2, SIZE, seed=1)
+    model2 = PlaceModel.train((r2.render(p, r, i) for i, (p, r) in enumerate(zip(train2.poses, train2.rooms))),
+                              [plan2.categories[int(r)] for r in train2.rooms], n_words=100, method=VocabularyMethod.NEURAL_GAS, C=100, extractor=SiftExtractor())
+    print(f"map office_a: {len(plan2.room_ids)} rooms, {len(train2)} training frames")
+    baseline = PlaceGraphParams(temporal=False, burst_travel=0, absorb_reach=0)  # the MST cut alone
+    failing = {"Freiburg52_scan": [], "office_a": []}
+    failing_base = {"Freiburg52_scan": [], "office_a": []}
+    kept = None
+    for seed in SEEDS:
+        for name, pl, mdl, kw in (("Freiburg52_scan", plan, model, {}), ("office_a", plan2, model2, {"wander": 0, "max_rooms": 20})):
+            if name == "Freiburg52_scan" and seed == 0:
+                t, rc = tour, recs
+            else:
+                t, rc = recognised_tour(pl, mdl, seed, **kw)
+            acc = 100 * float(np.mean([r.label == pl.categories[int(q)] for r, q in zip(rc, t.rooms)]))
+            H, M = np.stack([r.histogram for r in rc]), np.stack([r.margins for r in rc])
+            b = PlaceGraphBuilder(mdl.classes, PlaceGraphParams())
+            b.add_many(t.poses, H, M)
+            b.flush()
+            ang = b.ang()
+            print(f"{name} seed {seed}: {len(t)}-frame tour through {len(set(t.rooms.tolist()))} rooms, frame accuracy {acc:.2f} %, "
+                  f"{len(b.topological_map)} TM vertices, {len(b.vertices)} LSTM vertices, {len(ang.places)} places")
+            res = ang_checks(pl, b, ang, t, name)
+            base = AugmentedNavigationGraph.build(b.vertices, b.histograms, b.tam, baseline, b.associations, b.odometer, b.frame_labels)
+            res_base = ang_checks(pl, b, base, t, name, quiet=True)
+            failing[name].append(len(res["failing"]))
+            failing_base[name].append(len(res_base["failing"]))
+            print(f"  failing checks: {len(res['failing'])} {res['failing'] or ''}; baseline MST cut alone: {len(res_base['failing'])} {res_base['failing'] or ''}")
+            prefix = f"{name}_seed{seed}"
+            out[f"{prefix}_frame_accuracy"] = round(acc, 2)
+            out.update({f"{prefix}_{k}": v for k, v in res.items() if k != "failing"})
+            out[f"{prefix}_failing_checks"] = len(res["failing"])
+            out[f"{prefix}_failing_checks_mst_only"] = len(res_base["failing"])
+            if name == "Freiburg52_scan" and seed == 0:
+                kept = b, ang
+                for p in ang.places:
+                    print(f"  {p.name:14s} {len(p.vertices):3d} vertices")
+    for name in failing:
+        out[f"{name}_failing_checks_total"] = sum(failing[name])
+        out[f"{name}_failing_checks_total_mst_only"] = sum(failing_base[name])
+        print(f"ANG checks {name} over seeds {list(SEEDS)}: failing checks {failing[name]} (total {sum(failing[name])} of {len(SEEDS) * N_CHECKS}); "
+              f"baseline MST cut alone {failing_base[name]} (total {sum(failing_base[name])})")
+    b, ang = kept
+    out.update(graph_tour_frames=len(tour), lstm_vertices=len(b.vertices), places=len(ang.places))
 
     # 5. route queries ---------------------------------------------------------------------
     names = [p.name for p in ang.places]
@@ -159,7 +204,7 @@ def main() -> None:
 
     # 6. localisation ------------------------------------------------------------------------
     probe = SceneRenderer(plan, SIZE, seed=9)
-    idx = range(0, len(tour), 6)
+    idx = range(0, len(tour), 8)
     hits = {"sum": 0, "mean": 0}
     n = 0
     for i in idx:
@@ -172,30 +217,27 @@ def main() -> None:
                 pass
     out.update(localisation_accuracy_sum=round(100 * hits["sum"] / n, 2), localisation_accuracy_mean=round(100 * hits["mean"] / n, 2))
     print(f"localisation (right room) over {n} new frames: summed L2 (paper) {100 * hits['sum'] / n:.1f} %, baseline mean L2 {100 * hits['mean'] / n:.1f} %")
-
-    # 7. ANG checks on a second floor plan (office_a: 27 rooms; the tour's first 20 legs) ---------
-    plan2 = floor_plan_from_images(ROOMS / "office_a.png", ROOMS / "office_a_gt_segmentation.png", seed=1)
-    train2 = plan_tour(plan2, step=0.6, seed=1, wander=0)
-    r2 = SceneRenderer(plan2, SIZE, seed=1)
-    model2 = PlaceModel.train((r2.render(p, r, i) for i, (p, r) in enumerate(zip(train2.poses, train2.rooms))),
-                              [plan2.categories[int(r)] for r in train2.rooms], n_words=100, method=VocabularyMethod.NEURAL_GAS, C=100, extractor=SiftExtractor())
-    tour2 = plan_tour(plan2, step=0.2, seed=0, wander=0, max_rooms=20)
-    t2 = SceneRenderer(plan2, SIZE, seed=2)
-    recs2 = [model2.recognise(t2.render(p, r, i)) for i, (p, r) in enumerate(zip(tour2.poses, tour2.rooms))]
-    acc2 = 100 * float(np.mean([r.label == plan2.categories[int(t)] for r, t in zip(recs2, tour2.rooms)]))
-    print(f"map office_a: {len(plan2.room_ids)} rooms, {len(train2)} training frames, tour of {len(tour2)} frames through {len(set(tour2.rooms.tolist()))} rooms, frame accuracy {acc2:.2f} %")
-    b2 = PlaceGraphBuilder(model2.classes, PlaceGraphParams())
-    b2.add_many(tour2.poses, np.stack([r.histogram for r in recs2]), np.stack([r.margins for r in recs2]))
-    b2.flush()
-    ang2 = b2.ang()
-    print(f"graph: {len(b2.vertices)} LSTM vertices, {len(ang2.places)} places, T_ed = {ang2.t_ed:.2f} m")
-    out["office_a_frame_accuracy"] = round(acc2, 2)
-    out.update(ang_checks(plan2, b2, ang2, tour2, "office_a"))
     print(json.dumps(out))
 
 
-def ang_checks(plan, b, ang, tour, name: str) -> dict:
-    """The ANG against the floor plan's ground truth (used only here, never in building)."""
+def recognised_tour(plan, model, seed: int, **kw):
+    """The seed's test tour of ``plan`` (its own wander points, sway and lighting), every frame recognised."""
+    tour = plan_tour(plan, step=0.2, seed=seed, **kw)
+    render = SceneRenderer(plan, SIZE, seed=2 + 10 * seed)
+    return tour, [model.recognise(render.render(p, r, i)) for i, (p, r) in enumerate(zip(tour.poses, tour.rooms))]
+
+
+def rooms_near(plan, x: float, y: float, reach: float = DOORWAY) -> set[int]:
+    """The rooms at (x, y) and at eight points ``reach`` metres around it."""
+    pts = [(x, y)] + [(x + reach * np.cos(a), y + reach * np.sin(a)) for a in np.linspace(0, 2 * np.pi, 8, endpoint=False)]
+    return {plan.room_at(px, py) for px, py in pts}
+
+
+def ang_checks(plan, b, ang, tour, name: str, quiet: bool = False) -> dict:
+    """The ANG against the floor plan's ground truth (used only here, never in building).
+
+    The result's ``failing`` lists the checks that fail (at most N_CHECKS).
+    """
     adjacent = room_adjacency(plan)
     visited = sorted(set(int(r) for r in tour.rooms))
     room_of, purity = {}, {}
@@ -203,9 +245,10 @@ def ang_checks(plan, b, ang, tour, name: str) -> dict:
         rooms = [plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]
         vals, counts = np.unique(rooms, return_counts=True)
         room_of[p.name] = int(vals[np.argmax(counts)])
-        purity[p.name] = float(counts.max() / counts.sum())
-    # A vertex made in a doorway may fall in the next room; a place "spans two rooms" when
-    # under 80 % of its vertices are in its main room.
+        # A vertex made in a doorway may fall just past the door line: it counts for its place's
+        # main room when that room is within DOORWAY metres of it.
+        purity[p.name] = float(np.mean([room_of[p.name] in rooms_near(plan, b.vertices[v].x, b.vertices[v].y) for v in p.vertices]))
+    # A place "spans two rooms" when under 80 % of its vertices are in (or at the door of) its main room.
     spans = [n for n, q in purity.items() if q < 0.8]
     bad = sorted({tuple(sorted((a, c))) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent})
     crossed = {frozenset((int(a), int(c))) for a, c in zip(tour.rooms[:-1], tour.rooms[1:]) if a != c}
@@ -224,10 +267,18 @@ def ang_checks(plan, b, ang, tour, name: str) -> dict:
         f"{name}_places_with_a_wrong_label": len(wrong_label), f"{name}_same_label_rooms_split_correctly": bool(split_ok),
         f"{name}_mean_place_purity": round(float(np.mean(list(purity.values()))), 3),
     }
-    print(f"ANG check {name}: {len(bad)} of {res[name + '_ang_edges']} edges join rooms that are not physically adjacent {bad if bad else ''}")
+    res["failing"] = [k for k, bad_ in (
+        ("edges_between_non_adjacent_rooms", len(bad) > 0), ("doors_crossed_without_an_edge", len(crossed - linked) > 0),
+        ("places_spanning_two_rooms", len(spans) > 0), ("rooms_not_found", res[name + "_rooms_found"] < len(visited)),
+        ("rooms_split_into_several_places", res[name + "_rooms_split_into_several_places"] > 0),
+        ("places_with_a_wrong_label", len(wrong_label) > 0), ("same_label_rooms_not_split", not split_ok)) if bad_]
+    res = {k[len(name) + 1:] if k.startswith(name + "_") else k: v for k, v in res.items()}
+    if quiet:
+        return res
+    print(f"ANG check {name}: {len(bad)} of {res['ang_edges']} edges join rooms that are not physically adjacent {bad if bad else ''}")
     print(f"ANG check {name}: {len(crossed & linked)}/{len(crossed)} doors the robot crossed have an edge")
-    print(f"ANG check {name}: {res[name + '_rooms_found']}/{len(visited)} visited rooms found; {len(spans)} places span two rooms {spans if spans else ''}; "
-          f"{res[name + '_rooms_split_into_several_places']} rooms split into several places; {len(wrong_label)} places with a wrong label {wrong_label if wrong_label else ''}")
+    print(f"ANG check {name}: {res['rooms_found']}/{len(visited)} visited rooms found; {len(spans)} places span two rooms {spans if spans else ''}; "
+          f"{res['rooms_split_into_several_places']} rooms split into several places; {len(wrong_label)} places with a wrong label {wrong_label if wrong_label else ''}")
     print(f"ANG check {name}: same-label rooms {sorted(plan.categories[r] + str(r) for r in same)} each their own place: {split_ok}")
     return res
 

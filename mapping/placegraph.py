@@ -9,28 +9,38 @@ keeps, as the robot moves:
   the place label of that frame;
 * the **labeled sparse topological map** (LSTM): a frame becomes a vertex only
   if both criteria hold: (1) its histogram is farther than ``T_LSTM`` (L2)
-  from the histogram of every vertex, and (2) the majority vote of the SVM
-  labels over the ``w`` frames around it (t - w/2 .. t + w/2) endorses the
-  frame's own label.  Frames are processed w/2 frames late so the window is
-  whole;
+  from the histogram of every vertex, and (2) a majority (more than half) of
+  the SVM labels over the ``w`` frames around it (t - w/2 .. t + w/2)
+  endorses the frame's own label.  Frames are processed w/2 frames late so
+  the window is whole;
 * the **temporal adjacency matrix** (TAM): each frame is associated with an
   LSTM vertex: the new one, or the one of least histogram distance among the
-  vertices of the frame's voted label within ``assoc_radius`` of the robot;
-  when there is none, the robot is still at the vertex of the previous frame
-  if that is within ``assoc_radius`` (a misrecognised frame never jumps to a
-  vertex of another label behind a wall), else at no vertex.
-  ``T[v(t-1), v(t)]`` counts the transition (first-order Markov model) when
-  the two vertices are also spatially close (``assoc_radius + t_delta``); the
+  vertices of the frame's voted label near the robot (within
+  ``assoc_radius`` while the robot is still that near its previous vertex,
+  of the same label; else within ``t_delta``: a frame entering a place, or
+  far from its last vertex, never jumps to a vertex metres away, behind a
+  wall or across a corridor); when there is none, the robot is still at the
+  vertex of the previous frame if that is within ``assoc_radius``, else at
+  no vertex.  ``T[a, b]`` counts the transition (first-order Markov model)
+  from the vertex ``a`` the robot was last at to the vertex ``b`` it is at
+  now, when it drove at most ``assoc_radius + t_delta`` in between; the
   matrix grows by a row and a column with each vertex.
 
 :meth:`PlaceGraphBuilder.ang` recalls the **augmented navigation graph** at
-any moment: LSTM vertices are grouped by label; each group is split into
-places by the minimal spanning tree of the vertex coordinates, cutting every
-edge longer than the adaptive threshold ``T_ed`` (the upper outlier fence,
-Q3 + k IQR, of the distribution of MST edge lengths, never below
-``min_split``); a place lying entirely within ``absorb_reach`` (T_delta) of
-a place it has transitions with is absorbed by it; places are named ``label1``, ``label2``, ... in the order they
-were first seen; the edge weight between places i and j is eq. (4),
+any moment (:meth:`AugmentedNavigationGraph.build`): LSTM vertices are
+grouped by label; each group is split into places by the minimal spanning
+tree of the vertex coordinates, cutting every edge longer than the group's
+adaptive threshold ``T_ed`` (the upper outlier fence, Q3 + k IQR, of its MST
+edge lengths, never below ``min_split``), while vertices the robot went
+between within the label (a TAM transition, or one run of frames voted with
+that label) stay together; a misrecognition burst (a place crossed once, in
+passing, in under ``burst_travel`` metres) joins the places before and after
+it; a place lying entirely within ``absorb_reach`` (T_delta) of a place it
+has transitions with is absorbed by it; a place whose parts the robot only
+ever went between through another place, which lies between them, is split
+(the phd room and the professor's office across a corridor).  Places are
+named ``label1``, ``label2``, ... in the order they were first seen; the
+edge weight between places i and j is eq. (4),
 ``e_ij = sum_{a in i, b in j} T(a, b) / sum T``, and zero-weight edges are
 dropped.  :meth:`AugmentedNavigationGraph.route` plans a go-to (Dijkstra on
 1/e_ij, then the path through the MST of the chosen places' LSTM vertices);
@@ -78,15 +88,26 @@ class PlaceGraphParams:
         window: w, the frames in the label majority vote (odd; the frame itself
             and w/2 either side).
         assoc_radius: metres around the robot within which a frame looks for
-            the LSTM vertex it belongs to (all vertices when none is that close).
-        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed.
-        min_split: T_ed is never below this (metres): vertices closer than it
-            always stay in one place.
+            the LSTM vertex of its voted label it belongs to, while the robot
+            is still that near the vertex of the previous frame, of the same
+            label; otherwise (entering another label, or having left that
+            vertex behind) only within ``t_delta``.
+        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed (per label group).
+        min_split: T_ed is never below this (metres): vertices of one label
+            closer than it are in one place unless another place lies between
+            them and the robot never went from one to the other within the label.
         absorb_reach: a place all of whose vertices lie within this distance
             (metres) of a place it is linked with in the TAM is absorbed by
             that place (0: never).  Default T_delta: the topological map does
             not resolve places closer than its vertex spacing, so such a
             place is a patch of misrecognised frames inside its neighbour.
+        burst_travel: a place the robot was in once, drove less than this
+            many metres in, coming from one place and going on to another, is
+            a misrecognition burst crossed in passing: its vertices join those
+            two places (0: never).  Default 3 m: three topological-map steps.
+        temporal: use the temporal links (TAM transitions and runs of frames
+            voted with one label) to keep same-label vertices together and to
+            split places joined only spatially; False is the MST cut alone.
     """
 
     t_delta: float = 1.0
@@ -96,6 +117,8 @@ class PlaceGraphParams:
     fence_k: float = 1.5
     min_split: float = 2.5
     absorb_reach: float | None = None
+    burst_travel: float = 3.0
+    temporal: bool = True
 
     def __post_init__(self) -> None:
         for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
@@ -105,6 +128,8 @@ class PlaceGraphParams:
             raise PlaceError(f"place graph: the vote window w must be an odd number >= 1, got {self.window}")
         if self.fence_k < 0:
             raise PlaceError(f"place graph: fence_k must be >= 0, got {self.fence_k}")
+        if not self.burst_travel >= 0:
+            raise PlaceError(f"place graph: burst_travel must be >= 0, got {self.burst_travel}")
         if self.absorb_reach is None:
             object.__setattr__(self, "absorb_reach", float(self.t_delta))
         elif self.absorb_reach < 0:
@@ -230,8 +255,12 @@ class PlaceGraphBuilder:
         self._frames_in = 0
         self._frames_done = 0
         self._previous: int | None = None
+        self._last_xy: tuple[float, float] | None = None
+        self._last_vertex: int | None = None  # the vertex of the last frame that had one
+        self._last_vertex_odo = 0.0  # the odometer at that frame
         self.associations: list[int] = []  # LSTM vertex of each processed frame (-1: none yet)
         self.frame_labels: list[str] = []  # voted label of each processed frame
+        self.odometer: list[float] = []  # metres driven up to each processed frame
 
     # ------------------------------------------------------------------ input
 
@@ -311,7 +340,9 @@ class PlaceGraphBuilder:
         if n:
             diff = self._hist[:n] - h
             d2 = np.einsum("ij,ij->i", diff, diff)
-        new_vertex = (n == 0 or d2.min() > p.t_lstm**2) and own == voted
+        # Criterion (2): a majority (more than half of the window) endorses the frame's own label.
+        endorsed = own == voted and 2 * votes[voted] > len(window)
+        new_vertex = (n == 0 or d2.min() > p.t_lstm**2) and endorsed
         if new_vertex:
             v = self._append_vertex(x, y, h, label, t)
         elif n:
@@ -324,15 +355,20 @@ class PlaceGraphBuilder:
             px, py = self._xy[self._previous]
             if (px - x) ** 2 + (py - y) ** 2 <= p.assoc_radius**2:
                 v = self._previous
-        if self._previous is not None and self._previous >= 0 and v >= 0:
-            # A transition joins temporally consecutive vertices that are also spatially close:
-            # after a gap in the trajectory the chain starts again.
-            px, py = self._xy[self._previous]
-            if (px - x) ** 2 + (py - y) ** 2 <= (p.assoc_radius + p.t_delta) ** 2:
-                self._tam[self._previous, v] += 1.0
+        odo = 0.0 if self._last_xy is None else self.odometer[-1] + math.hypot(x - self._last_xy[0], y - self._last_xy[1])
+        last = self._last_vertex  # the vertex of the last frame that had one (across frames with none)
+        if last is not None and v >= 0 and odo - self._last_vertex_odo <= p.assoc_radius + p.t_delta:
+            # A transition joins the vertex the robot was last at and the one it is at now, when it
+            # drove little in between: a jump in the trajectory (or a long stretch at no vertex)
+            # starts the chain again.
+            self._tam[last, v] += 1.0
         self._previous = v
+        if v >= 0:
+            self._last_vertex, self._last_vertex_odo = v, odo
         self.associations.append(v)
         self.frame_labels.append(label)
+        self.odometer.append(odo)
+        self._last_xy = (x, y)
         self._frames_done += 1
         while self._buffer and self._buffer[0][0] < self._frames_done - half:
             self._buffer.popleft()
@@ -359,7 +395,15 @@ class PlaceGraphBuilder:
     def _associate(self, x: float, y: float, d2: np.ndarray, label: str) -> int:
         n = self._n_vertices
         r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
-        near = np.flatnonzero(r2 <= self.params.assoc_radius**2)
+        prev = self._previous
+        # While the robot is still near its previous vertex, of the same label, it may move on to
+        # any vertex of that label within assoc_radius.  Otherwise (it enters a place of another
+        # label, has left its vertex behind, or has none) it must be at a vertex, within T_delta:
+        # a jump to a vertex metres away, across a corridor, would make a transition (the evidence
+        # ANG edges and places are made of) between rooms that are not adjacent.
+        around = prev is not None and prev >= 0 and self.vertices[prev].label == label and r2[prev] <= self.params.assoc_radius**2
+        radius = self.params.assoc_radius if around else self.params.t_delta
+        near = np.flatnonzero(r2 <= radius**2)
         same = [i for i in near.tolist() if self.vertices[i].label == label]
         if not same:
             return -1
@@ -370,7 +414,7 @@ class PlaceGraphBuilder:
 
     def ang(self) -> "AugmentedNavigationGraph":
         """The augmented navigation graph of the trajectory so far (frames still in the window wait)."""
-        return AugmentedNavigationGraph.build(self.vertices, self.histograms, self.tam, self.params)
+        return AugmentedNavigationGraph.build(self.vertices, self.histograms, self.tam, self.params, self.associations, self.odometer, self.frame_labels)
 
     # ------------------------------------------------------------------ persistence
 
@@ -384,7 +428,7 @@ class PlaceGraphBuilder:
             tmp,
             format=np.asarray(_STATE_FORMAT),
             classes=np.asarray(self.classes, dtype=str),
-            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach]),
+            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal)]),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
             lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
@@ -394,6 +438,8 @@ class PlaceGraphBuilder:
             tm_label=np.asarray([self.classes.index(lab) for lab in tm.labels], np.int64),
             associations=np.asarray(self.associations, np.int64),
             frame_labels=np.asarray([self.classes.index(lab) for lab in self.frame_labels], np.int64),
+            odometer=np.asarray(self.odometer, float),
+            last_xy=np.asarray(self._last_xy if self._last_xy is not None else (np.nan, np.nan), float),
         )
         tmp.replace(path)
         return path
@@ -416,7 +462,9 @@ class PlaceGraphBuilder:
                 values = [float(v) for v in z["params"]]
                 t_delta, t_lstm, window, radius, k, split = values[:6]
                 reach = values[6] if len(values) > 6 else None  # files written before absorb_reach
-                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach))
+                burst = values[7] if len(values) > 7 else PlaceGraphParams.burst_travel
+                temporal = bool(values[8]) if len(values) > 8 else PlaceGraphParams.temporal
+                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))
@@ -434,6 +482,16 @@ class PlaceGraphBuilder:
                 b.frame_labels = [classes[int(a)] for a in z["frame_labels"]]
                 b._frames_in = b._frames_done = len(b.associations)
                 b._previous = b.associations[-1] if b.associations else None
+                done = np.flatnonzero(np.asarray(b.associations) >= 0)
+                b._last_vertex = b.associations[done[-1]] if len(done) else None
+                if "odometer" in z and len(z["odometer"]) == len(b.associations):
+                    b.odometer = [float(d) for d in z["odometer"]]
+                    last = z["last_xy"]
+                    b._last_xy = None if np.isnan(last).any() else (float(last[0]), float(last[1]))
+                else:  # written before the odometer: no frame is a burst
+                    b.odometer = [0.0] * len(b.associations)
+                    b._last_xy = (float(xy[-1, 0]), float(xy[-1, 1])) if len(xy) else None
+                b._last_vertex_odo = b.odometer[done[-1]] if len(done) else 0.0
         except (OSError, ValueError, KeyError, IndexError) as exc:
             raise PlaceError(f"{path}: unreadable place graph ({exc})") from None
         return b
@@ -447,16 +505,16 @@ class AugmentedNavigationGraph:
     Attributes:
         places: the places, in the order they were first seen.
         transitions: (place A, place B) -> e_AB of eq. (4), only the non-zero ones.
-        t_ed: the MST splitting threshold used (metres).
+        t_ed: label -> the MST splitting threshold T_ed used for that label group (metres).
         graph: a networkx DiGraph of the places, edge attribute ``p`` = e_AB.
     """
 
-    def __init__(self, vertices: Sequence[LstmVertex], histograms: np.ndarray, places: Sequence[Place], transitions: dict[tuple[str, str], float], t_ed: float):
+    def __init__(self, vertices: Sequence[LstmVertex], histograms: np.ndarray, places: Sequence[Place], transitions: dict[tuple[str, str], float], t_ed: dict[str, float]):
         self.vertices = tuple(vertices)
         self.histograms = histograms
         self.places = tuple(places)
         self.transitions = dict(transitions)
-        self.t_ed = float(t_ed)
+        self.t_ed = {lab: float(v) for lab, v in t_ed.items()}
         self._by_name = {p.name: p for p in self.places}
         self._place_of = np.full(len(self.vertices), -1, np.int64)
         for i, p in enumerate(self.places):
@@ -477,8 +535,28 @@ class AugmentedNavigationGraph:
     # ------------------------------------------------------------------ construction
 
     @classmethod
-    def build(cls, vertices: Sequence[LstmVertex], histograms: np.ndarray, tam: np.ndarray, params: PlaceGraphParams) -> "AugmentedNavigationGraph":
-        """Group the LSTM by label, split each group by its MST, weigh edges by eq. (4)."""
+    def build(cls, vertices: Sequence[LstmVertex], histograms: np.ndarray, tam: np.ndarray, params: PlaceGraphParams,
+              associations: Sequence[int] | None = None, odometer: Sequence[float] | None = None,
+              frame_labels: Sequence[str] | None = None) -> "AugmentedNavigationGraph":
+        """Group the LSTM by label, split each group into places, weigh edges by eq. (4).
+
+        1. Each label group's Euclidean MST is cut at every edge longer than
+           the group's T_ed (the outlier fence of its MST edge lengths, at
+           least ``min_split``); vertices the robot went between within the
+           label (:func:`_temporal_links`) stay together even when farther.
+        2. Misrecognition bursts (``burst_travel``; needs ``associations``
+           and ``odometer``) and patches within ``absorb_reach`` of a linked
+           place join the places around them.
+        3. A place whose two sides are joined only spatially, never
+           temporally, with another place's vertex between them, is split.
+
+        Args:
+            vertices, histograms, tam: the LSTM and TAM.
+            params: the thresholds.
+            associations: the LSTM vertex of each frame (-1: none), in time order.
+            odometer: metres driven up to each frame.
+            frame_labels: the voted label of each frame.
+        """
         n = len(vertices)
         if tam.shape != (n, n):
             raise PlaceError(f"TAM is {tam.shape}, expected ({n}, {n}) for {n} LSTM vertices")
@@ -487,16 +565,22 @@ class AugmentedNavigationGraph:
         groups: dict[str, list[int]] = {}
         for i, lab in enumerate(labels):
             groups.setdefault(lab, []).append(i)
-        trees = {lab: _mst_edges(xy[idx]) for lab, idx in groups.items()}
-        lengths = np.concatenate([t[2] for t in trees.values() if len(t[2])] or [np.zeros(0)])
-        t_ed = _outlier_fence(lengths, params.fence_k, params.min_split)
-        parts: list[list[int]] = []
+        links = _temporal_links(tam, labels, associations, frame_labels) if params.temporal else np.zeros((n, n), bool)
+        t_ed: dict[str, float] = {}
+        parts: list[tuple[str, list[int]]] = []
         for lab, idx in groups.items():
-            a, b, w = trees[lab]
-            keep = w <= t_ed
-            for comp in _components(len(idx), a[keep], b[keep]):
-                parts.append(sorted(idx[k] for k in comp))
-        labelled = _absorb([(labels[p[0]], p) for p in parts], xy, tam, params.absorb_reach)
+            ii = np.asarray(idx)
+            a, b, w = _mst_edges(xy[ii])
+            t_ed[lab] = _outlier_fence(w, params.fence_k, params.min_split)
+            keep = w <= t_ed[lab]
+            # Same place: close in the group's MST, or the robot went from one to the other within the label.
+            ta, tb = np.nonzero(np.triu(links[np.ix_(ii, ii)], 1))
+            for comp in _components(len(ii), np.concatenate([a[keep], ta]), np.concatenate([b[keep], tb])):
+                parts.append((lab, sorted(int(ii[k]) for k in comp)))
+        if associations is not None and odometer is not None and params.burst_travel > 0:
+            parts = _merge_bursts(parts, xy, np.asarray(associations, np.int64), np.asarray(odometer, float), params.burst_travel)
+        parts = _absorb(parts, xy, tam, params.absorb_reach)
+        labelled = _split_interposed(parts, xy, links) if params.temporal else parts
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
@@ -741,6 +825,110 @@ def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray,
                 break
         if not merged:
             return list(zip(labels, parts))
+
+
+def _temporal_links(tam: np.ndarray, labels: Sequence[str], associations: Sequence[int] | None, frame_labels: Sequence[str] | None) -> np.ndarray:
+    """Which LSTM vertices of one label the robot went between without passing another label.
+
+    Two vertices are linked when the TAM has a transition between them (either
+    way) or when frames of one unbroken run of frames voted with their label
+    were associated with both (frames associated with no vertex, or with a
+    vertex of another label, do not break the run: the vote says where the
+    robot is).  Returns a symmetric boolean |V| x |V| matrix; only links
+    between vertices of the same label are used.
+    """
+    linked = (tam + tam.T) > 0
+    if associations is None or frame_labels is None:
+        return linked
+    last, run_label = -1, None
+    for v, lab in zip(associations, frame_labels):
+        if lab != run_label:
+            last, run_label = -1, lab
+        if v >= 0 and labels[v] == lab:
+            if last >= 0 and last != v:
+                linked[last, v] = linked[v, last] = True
+            last = v
+    return linked
+
+
+def _merge_bursts(parts: list[tuple[str, list[int]]], xy: np.ndarray, assoc: np.ndarray, odo: np.ndarray, travel: float) -> list[tuple[str, list[int]]]:
+    """Give the vertices of every misrecognition burst to the places around it.
+
+    A place is a burst when the robot was in it once (its frames form one
+    stretch of the trajectory that no other place interrupts), drove less than
+    ``travel`` metres during that stretch, and came from one place and went on
+    to another, different one: it was crossed in passing.  (A room entered and
+    left through the same place, however briefly, stays: that is a dead-end
+    room.)  The shortest burst goes first: each of its vertices joins
+    whichever of its two neighbours holds the vertex nearest to it; then the
+    bursts are found again, until none is left.
+    """
+    parts = [(lab, list(p)) for lab, p in parts]
+    seen = np.flatnonzero(assoc >= 0)
+    while len(parts) >= 3 and len(seen):
+        place_of = np.full(len(xy), -1, np.int64)
+        for k, (_, p) in enumerate(parts):
+            place_of[p] = k
+        seq = place_of[assoc[seen]]  # the place of each frame that has one, in time order
+        best, hosts, shortest = -1, (0, 0), travel
+        for k in range(len(parts)):
+            at = np.flatnonzero(seq == k)
+            if not len(at) or at[-1] - at[0] + 1 != len(at):  # never seen, or seen in several visits
+                continue
+            if at[0] == 0 or at[-1] == len(seq) - 1:  # the trajectory starts or ends in it
+                continue
+            before, after = int(seq[at[0] - 1]), int(seq[at[-1] + 1])
+            if before == after:
+                continue
+            driven = float(odo[seen[at[-1]]] - odo[seen[at[0]]])
+            if driven < shortest:
+                best, hosts, shortest = k, (before, after), driven
+        if best < 0:
+            break
+        own = [xy[parts[h][1]] for h in hosts]
+        for v in parts[best][1]:
+            d = [float(np.hypot(*(q - xy[v]).T).min()) for q in own]
+            parts[hosts[int(np.argmin(d))]][1].append(v)
+        del parts[best]
+        for _, p in parts:
+            p.sort()
+    return parts
+
+
+def _split_interposed(parts: list[tuple[str, list[int]]], xy: np.ndarray, linked: np.ndarray) -> list[tuple[str, list[int]]]:
+    """Split a place where the robot only ever went from one side to the other through another place.
+
+    Within a place, vertices are temporally connected when a chain of
+    transitions inside the place joins them.  An edge of the place's MST
+    whose two ends are not temporally connected is cut when a vertex of
+    another place lies in its lune (closer to both ends than they are to
+    each other): that place is between them.
+    """
+    out: list[tuple[str, list[int]]] = []
+    owner = np.full(len(xy), -1, np.int64)
+    for k, (_, p) in enumerate(parts):
+        owner[p] = k
+    for k, (lab, p) in enumerate(parts):
+        ii = np.asarray(p)
+        ta, tb = np.nonzero(np.triu(linked[np.ix_(ii, ii)], 1))
+        tc = _components(len(ii), ta, tb)
+        if len(tc) < 2:
+            out.append((lab, p))
+            continue
+        tid = np.empty(len(ii), np.int64)
+        for c, comp in enumerate(tc):
+            tid[comp] = c
+        a, b, w = _mst_edges(xy[ii])
+        keep = np.ones(len(a), bool)
+        other = np.flatnonzero(owner != k)
+        if len(other):
+            for e in np.flatnonzero(tid[a] != tid[b]).tolist():
+                da = np.hypot(*(xy[other] - xy[ii[a[e]]]).T)
+                db = np.hypot(*(xy[other] - xy[ii[b[e]]]).T)
+                keep[e] = not bool(np.any(np.maximum(da, db) < w[e]))
+        for comp in _components(len(ii), a[keep], b[keep]):
+            out.append((lab, sorted(int(ii[c]) for c in comp)))
+    return out
 
 
 def _components(n: int, a: np.ndarray, b: np.ndarray) -> list[list[int]]:

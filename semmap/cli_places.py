@@ -74,6 +74,8 @@ def register(subparsers) -> None:
     b.add_argument("--t-lstm", type=float, default=PlaceGraphParams.t_lstm, metavar="D", help=f"LSTM histogram threshold (default {PlaceGraphParams.t_lstm})")
     b.add_argument("--window", type=int, default=PlaceGraphParams.window, metavar="W", help=f"label vote window, odd (default {PlaceGraphParams.window})")
     b.add_argument("--t-delta", type=float, default=PlaceGraphParams.t_delta, metavar="M", help="topological map spacing (default 1 m)")
+    b.add_argument("--burst-travel", type=float, default=PlaceGraphParams.burst_travel, metavar="M",
+                   help=f"a place crossed once in passing in under M metres is a misrecognition burst (default {PlaceGraphParams.burst_travel:g}; 0: off)")
     b.set_defaults(func=cmd_build)
 
     r = sub.add_parser("route", help="the go-to plan between two places")
@@ -166,7 +168,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     world = world_path(args)
     kb = open_world(args)
     try:
-        params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window)
+        params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window, burst_travel=args.burst_travel)
         traj_path = Path(args.trajectory)
         plan = _generate(args, world, traj_path, kb) if args.generate else None
         traj = read_trajectory(traj_path)

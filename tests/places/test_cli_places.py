@@ -111,3 +111,10 @@ def test_go_to_the_office_grounds_to_an_office_place_in_the_office_world(office_
         assert ground(kb, parse("go to the laboratory")[0]).referents[0].symbol == "laboratory"
     finally:
         kb.close()
+
+
+def test_negative_burst_travel_exits_2_naming_it(built_world, tmp_path, capsys):
+    before = {p.name: p.stat().st_mtime_ns for p in built_world.iterdir()}
+    assert main(["places", "-w", str(built_world), "build", str(tmp_path / "t"), "--burst-travel", "-1"]) == 2
+    assert "burst_travel must be >= 0, got -1" in capsys.readouterr().err
+    assert {p.name: p.stat().st_mtime_ns for p in built_world.iterdir()} == before

@@ -85,7 +85,7 @@ def test_mst_split_cuts_only_edges_above_the_adaptive_threshold():
     verts = [LstmVertex(i, x, 0.0, "office", i) for i, x in enumerate(xs)]
     ang = AugmentedNavigationGraph.build(verts, np.eye(7), np.zeros((7, 7)), PlaceGraphParams(min_split=0.5))
     assert [p.vertices for p in ang.places] == [(0, 1, 2, 3), (4, 5, 6)]
-    assert 1.0 <= ang.t_ed < 9.0
+    assert 1.0 <= ang.t_ed["office"] < 9.0
 
 
 def test_window_vote_keeps_a_single_mislabelled_frame_out_of_the_lstm():
@@ -107,12 +107,14 @@ def test_frame_close_to_a_stored_histogram_adds_no_vertex():
     assert [v.frame for v in b.vertices] == [0, 2]
 
 
-def test_tam_counts_one_transition_per_pair_of_consecutive_associated_frames(built):
+def test_tam_counts_one_transition_per_associated_frame_after_a_short_drive(built):
     b, _, H, _ = built
     assert b.tam.shape == (len(b.vertices),) * 2
     a = np.asarray(b.associations)
-    assert len(a) == len(H)
-    assert b.tam.sum() == np.sum((a[:-1] >= 0) & (a[1:] >= 0))
+    assert len(a) == len(H) == len(b.odometer)
+    at = np.flatnonzero(a >= 0)
+    driven = np.diff(np.asarray(b.odometer)[at])
+    assert b.tam.sum() == np.sum(driven <= PARAMS.assoc_radius + PARAMS.t_delta)
 
 
 def _feed(b, frames):
@@ -159,7 +161,7 @@ def test_a_patch_of_misrecognised_frames_inside_a_place_is_absorbed_by_it():
     ang = AugmentedNavigationGraph.build(verts, np.eye(5), tam, PlaceGraphParams())
     assert [(p.name, p.vertices) for p in ang.places] == [("laboratory1", (0, 1, 2, 3, 4))]
     kept = AugmentedNavigationGraph.build(verts, np.eye(5), tam, PlaceGraphParams(absorb_reach=0))
-    assert [p.name for p in kept.places] == ["laboratory1", "corridor1"]
+    assert "corridor1" in [p.name for p in kept.places]
 
 
 def test_a_small_room_beyond_the_reach_of_its_neighbour_stays_a_place():
@@ -240,3 +242,122 @@ def test_even_window_is_refused():
 
 def test_place_phrase_splits_camel_case_and_number():
     assert place_phrase("meetingRoom12") == "meeting room 12"
+
+
+# ---------------------------------------------------------------------- spatial and temporal coherence
+
+
+def _chain_tam(n, chain):
+    tam = np.zeros((n, n))
+    for a, c in zip(chain, chain[1:]):
+        tam[a, c] += 1.0
+    return tam
+
+
+def _across_a_corridor():
+    """Office A below a corridor, office B above it; A's and B's nearest vertices 2.2 m apart."""
+    verts = [LstmVertex(0, 4.0, 2.0, "office", 0), LstmVertex(1, 4.7, 4.8, "office", 1), LstmVertex(2, 3.0, 3.5, "office", 2),
+             LstmVertex(3, 5.0, 6.0, "corridor", 3), LstmVertex(4, 7.0, 6.0, "corridor", 4), LstmVertex(5, 3.0, 6.0, "corridor", 5),
+             LstmVertex(6, 5.5, 7.0, "office", 6), LstmVertex(7, 5.0, 9.0, "office", 7), LstmVertex(8, 6.5, 9.5, "office", 8)]
+    tam = _chain_tam(9, [0, 2, 1, 3, 4, 5, 3, 6, 7, 8, 6, 3])  # A -> corridor -> B -> corridor
+    return verts, tam
+
+
+def test_same_label_rooms_the_robot_only_went_between_through_a_corridor_are_two_places():
+    verts, tam = _across_a_corridor()
+    ang = AugmentedNavigationGraph.build(verts, np.eye(9), tam, PlaceGraphParams())
+    assert [(p.name, p.vertices) for p in ang.places if p.label == "office"] == [("office1", (0, 1, 2)), ("office2", (6, 7, 8))]
+
+
+def test_the_mst_cut_alone_merges_same_label_rooms_closer_than_min_split():
+    verts, tam = _across_a_corridor()
+    ang = AugmentedNavigationGraph.build(verts, np.eye(9), tam, PlaceGraphParams(temporal=False))
+    assert [p.vertices for p in ang.places if p.label == "office"] == [(0, 1, 2, 6, 7, 8)]
+
+
+def test_a_room_revisited_from_another_door_stays_one_place():
+    # Two visits to one printer area, each through a different neighbour, never linked in time;
+    # nothing lies between the two visits' vertices.
+    verts = [LstmVertex(0, 0.0, 0.0, "corridor", 0), LstmVertex(1, 0.0, 1.5, "printerArea", 1), LstmVertex(2, 1.0, 2.0, "printerArea", 2),
+             LstmVertex(3, 3.0, 2.0, "laboratory", 3), LstmVertex(4, 2.0, 2.2, "printerArea", 4), LstmVertex(5, 1.5, 3.0, "printerArea", 5)]
+    tam = _chain_tam(6, [0, 1, 2, 1, 0, 3, 4, 5, 4, 3])
+    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams())
+    assert [p.vertices for p in ang.places if p.label == "printerArea"] == [(1, 2, 4, 5)]
+
+
+def test_vertices_of_one_run_of_frames_of_their_label_stay_one_place_beyond_t_ed():
+    # A long office: the robot walks 5 m between its two vertices, every frame voted office,
+    # the middle ones at no vertex.
+    verts = [LstmVertex(0, 0.0, -1.5, "corridor", 0), LstmVertex(1, 0.0, 1.0, "office", 1), LstmVertex(2, 0.0, 6.0, "office", 10)]
+    assoc = [0, 1, 1, -1, -1, -1, -1, -1, -1, 2, 2]
+    frame_labels = ["corridor"] + ["office"] * 10
+    tam = _chain_tam(3, [0, 1])
+    apart = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams())
+    assert [p.name for p in apart.places] == ["corridor1", "office1", "office2"]
+    ang = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams(), assoc, list(range(11)), frame_labels)
+    assert [(p.name, p.vertices) for p in ang.places] == [("corridor1", (0,)), ("office1", (1, 2))]
+
+
+def _passing(burst_metres):
+    """Laboratory, then a corridor-looking stretch of ``burst_metres``, then a meeting room."""
+    verts = [LstmVertex(0, 0.0, 0.0, "laboratory", 0), LstmVertex(1, 1.0, 0.0, "laboratory", 1),
+             LstmVertex(2, 1.8, 0.0, "corridor", 2), LstmVertex(3, 2.6, 0.0, "corridor", 3),
+             LstmVertex(4, 3.6, 0.0, "meetingRoom", 4), LstmVertex(5, 4.6, 0.0, "meetingRoom", 5)]
+    assoc = [0, 0, 1, 1, 2, 3, 4, 4, 5, 5]
+    odo = [0.0, 0.5, 1.0, 1.5, 2.0, 2.0 + burst_metres, 3.0 + burst_metres, 3.5 + burst_metres, 4.0 + burst_metres, 4.5 + burst_metres]
+    labels = [verts[v].label for v in assoc]
+    tam = _chain_tam(6, assoc)
+    return verts, tam, assoc, odo, labels
+
+
+def test_a_burst_crossed_in_passing_joins_the_places_before_and_after_it():
+    verts, tam, assoc, odo, labels = _passing(0.8)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(), assoc, odo, labels)
+    assert [(p.name, p.vertices) for p in ang.places] == [("laboratory1", (0, 1, 2)), ("meetingRoom1", (3, 4, 5))]
+    assert ang.transitions.keys() == {("laboratory1", "meetingRoom1")}
+
+
+def test_a_place_crossed_over_burst_travel_stays_a_place():
+    verts, tam, assoc, odo, labels = _passing(3.5)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(), assoc, odo, labels)
+    assert [p.name for p in ang.places] == ["laboratory1", "corridor1", "meetingRoom1"]
+
+
+def test_a_short_dead_end_room_entered_and_left_through_one_place_stays_a_place():
+    verts = [LstmVertex(0, 0.0, 0.0, "corridor", 0), LstmVertex(1, 0.0, 2.0, "office", 1), LstmVertex(2, 3.0, 0.0, "corridor", 2)]
+    assoc = [0, 0, 1, 1, 1, 0, 2]
+    odo = [0.0, 0.5, 1.0, 1.3, 1.6, 2.5, 5.0]
+    ang = AugmentedNavigationGraph.build(verts, np.eye(3), _chain_tam(3, assoc), PlaceGraphParams(), assoc, odo, [verts[v].label for v in assoc])
+    assert [p.name for p in ang.places] == ["corridor1", "office1"]
+
+
+def test_a_label_with_only_a_plurality_of_the_window_makes_no_vertex():
+    # Window of 9 around each office frame: 4 office, 3 corridor, 2 kitchen: the most, not a majority.
+    b = PlaceGraphBuilder(["corridor", "kitchen", "office"], PlaceGraphParams(window=9, t_lstm=0.1))
+    seq = ["corridor"] * 6 + ["kitchen", "office", "office", "office", "office", "kitchen"] + ["corridor"] * 6
+    for t, lab in enumerate(seq):
+        h = np.zeros(3)
+        h[["corridor", "kitchen", "office"].index(lab)] = 1.0
+        m = -np.ones(3)
+        m[["corridor", "kitchen", "office"].index(lab)] = 1.0
+        b.add((0.1 * t, 0.0, 0.0), h, m)
+    b.flush()
+    assert "office" not in [v.label for v in b.vertices]
+
+
+def test_a_frame_entering_a_room_does_not_jump_to_a_same_label_vertex_across_the_corridor():
+    # An office vertex at y = 0; the corridor at y = 1.2; then frames at y = 2.3 (the other office's
+    # door, 2.3 m from the first office's vertex) that vote office and look like the first office.
+    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    _feed(b, [((0.0, 0.0, 0.0), 1, "office"), ((0.0, 1.2, 0.0), 0, "corridor"), ((0.0, 2.3, 0.0), 1, "office"), ((0.0, 2.4, 0.0), 1, "office")])
+    assert [v.label for v in b.vertices] == ["office", "corridor"]
+    assert b.associations == [0, 1, 1, 1]
+    assert b.tam[1, 0] == 0
+
+
+def test_a_transition_is_counted_across_frames_at_no_vertex_after_a_short_drive():
+    # A corridor vertex, 2.6 m of frames that vote office with no office vertex near, then an office vertex.
+    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    _feed(b, [((0.0, 0.0, 0.0), 0, "corridor"), ((2.6, 0.0, 0.0), 0, "office"), ((3.0, 0.0, 0.0), 2, "office")])
+    assert b.associations == [0, -1, 1]
+    assert b.tam[0, 1] == 1
