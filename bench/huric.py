@@ -19,11 +19,13 @@ adds.  The grammar was written from the FrameNet/HuRIC conventions, not from
 these sentences; ``--split`` also reports each HuRIC subset separately, as a
 check on sentences from other sources.
 
-Dev / held-out split: the grammar is developed looking only at the failures of
-the even-numbered lines of the corpus file (lines 2, 4, 6, ... counting from 1:
-the *dev* half); the odd-numbered lines (1, 3, 5, ...) are *held out*, never
-looked at, and their figures show how the grammar does on commands it was not
-written against.  Both halves are reported beside the whole corpus.
+Dev / held-out split: up to the third round the grammar was developed looking
+only at the failures of the even-numbered lines of the corpus file (lines 2, 4,
+6, ... counting from 1: *dev*).  In the fourth round the failures of lines 1, 5,
+9, ... (*dev-2*) were looked at too; lines 3, 7, 11, ... (*held-out*) have never
+been looked at, and their figures show how the grammar does on commands it was
+not written against.  *odd* (dev-2 + held-out) is the held-out half of the
+earlier rounds, kept for comparison.
 
 Grammar + fallback: a second table scores the same halves when a command no
 grammar accepts gets the fallback's proposal (grammars/fallback.py), which the
@@ -31,7 +33,7 @@ robot confirms with the user before acting; a proposal counts as identified
 only if its frames are right, and the number of proposals and their precision
 (right / made) are printed.
 
-Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|held-out|all]``
+Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|dev-2|all]``
 (``--errors`` prints dev failures unless told otherwise); ends with one JSON line.
 """
 
@@ -159,9 +161,12 @@ def evaluate(rows: list[dict], fallback: bool = False) -> dict:
 
 
 def split(rows: list[dict]) -> dict[str, list[dict]]:
-    """The dev half (even line numbers, from 1) and the held-out half (odd line numbers)."""
+    """dev (even line numbers, from 1), dev-2 (lines 1, 5, 9, ...), held-out (lines 3, 7, 11, ...),
+    and odd (dev-2 + held-out: the held-out half of the first three rounds)."""
     return {"dev": [r for i, r in enumerate(rows, 1) if i % 2 == 0],
-            "held-out": [r for i, r in enumerate(rows, 1) if i % 2 == 1]}
+            "dev-2": [r for i, r in enumerate(rows, 1) if i % 4 == 1],
+            "held-out": [r for i, r in enumerate(rows, 1) if i % 4 == 3],
+            "odd": [r for i, r in enumerate(rows, 1) if i % 2 == 1]}
 
 
 def summary(res: dict) -> dict:
@@ -185,8 +190,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", action="store_true", help="also report each HuRIC subset")
     ap.add_argument("--errors", type=int, default=0, help="print N failures (misidentified or wrong element)")
-    ap.add_argument("--errors-from", choices=("dev", "held-out", "all"), default="dev",
-                    help="which half's failures --errors prints (default: dev)")
+    ap.add_argument("--errors-from", choices=("dev", "dev-2", "all"), default="dev",
+                    help="which part's failures --errors prints (default: dev; the held-out "
+                         "quarter's are never printed)")
     args = ap.parse_args()
     if not DATA.exists():
         print(f"no corpus at {DATA}", file=sys.stderr)
@@ -238,7 +244,7 @@ def main() -> int:
         figures["split"][half] = summary(r)
     figures["split"]["all"] = summary(res)
     print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}")
-    for half in ("dev", "held-out", "all"):
+    for half in ("dev", "dev-2", "held-out", "odd", "all"):
         f = figures["split"][half]
         print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
               f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}")
@@ -250,7 +256,7 @@ def main() -> int:
     print("grammar + fallback (a proposal counts only if its frames are right):")
     print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}"
           f" {'proposals':>9} {'right':>6} {'precision%':>10}")
-    for half in ("dev", "held-out", "all"):
+    for half in ("dev", "dev-2", "held-out", "odd", "all"):
         f = figures["fallback"][half]
         print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
               f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}"

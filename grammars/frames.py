@@ -195,6 +195,20 @@ _PERSON_NOUNS = frozenset(
 
 _SPACE = re.compile(r"\s+")
 
+#: places said with no determiner ("go to kitchen"): a bare word after "to" that is none of
+#: these is taken for a person's name ("take the screwdriver to daniele")
+_BARE_PLACES = frozenset(
+    "kitchen bathroom bedroom bed hall hallway corridor office lab laboratory garage garden basement "
+    "attic balcony upstairs downstairs lobby entrance studio library toilet pantry terrace cellar "
+    "reception home bed work school class church town outside inside there here it them".split()
+)
+
+
+def _is_name(words: list[str]) -> bool:
+    """True for one bare word that names no place: "daniele", not "kitchen" or "room"."""
+    return (len(words) == 1 and words[0].isalpha() and words[0].lower() not in _BARE_PLACES
+            and not words[0].lower().endswith("room"))
+
 
 def head_word(phrase: str) -> str:
     """The head noun of a phrase: its last word before a modifier.
@@ -339,8 +353,8 @@ class MotionFrames(FrameBuilder):
         elements = []
         for n, span in head.elements:
             words = span.split()
-            if (n == "GOAL" and "BENEFICIARY" not in names and len(words) > 1
-                    and words[0].lower() == "to" and head_word(" ".join(words[1:])) in _PERSON_NOUNS):
+            if (n == "GOAL" and "BENEFICIARY" not in names and len(words) > 1 and words[0].lower() == "to"
+                    and (head_word(" ".join(words[1:])) in _PERSON_NOUNS or _is_name(words[1:]))):
                 n = "BENEFICIARY"
             elements.append((n, span))
         frames[0] = Frame(head.name, tuple(elements), head.lexical_unit, head.text)

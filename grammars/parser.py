@@ -32,7 +32,7 @@ import re
 import threading
 from pathlib import Path
 
-from lark import Lark
+from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from grammars.frames import (
@@ -142,6 +142,54 @@ def _grammar_text(files: tuple[str, ...]) -> str:
     return "\n".join((_HERE / name).read_text(encoding="utf-8") for name in files)
 
 
+#: most alternative readings :func:`_reread_keywords_as_words` tries before giving up
+MAX_REREADS = 32
+_OPEN_WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
+#: words never reread as nouns: "find the bottle and water the plant" keeps its "and"
+_NEVER_NOUNS = frozenset("the a an and or then but".split())
+
+
+def _reread_keywords_as_words(lark: Lark, text: str) -> "object | None":
+    """The parse tree of ``text`` when some keyword is read as a plain word instead, or None.
+
+    The contextual lexer makes a word a keyword wherever the grammar can take
+    that keyword, and never looks back: in "search the living room for the
+    remote control" the verb "control" may start a next command, so it is
+    lexed as a verb and the parse fails at the end; in "take the corn can on
+    the table" "can" is read as the modal of "can you".  This reparse keeps a
+    choice point at every keyword the grammar could also take as an open-class
+    word, and on failure resumes from the latest one with the word read as a
+    noun (depth first, at most :data:`MAX_REREADS` resumptions).  It runs only
+    when the ordinary parse has failed, so it never changes a reading the
+    grammar gives directly.
+    """
+    interactive = lark.parse_interactive(text)
+    lexers = interactive.lexer_thread.lexer.lexers
+    choices: list[tuple[object, Token]] = []
+    rereads = 0
+    pending: Token | None = None
+    while True:
+        try:
+            if pending is None:
+                try:
+                    token = lexers[interactive.parser_state.position].next_token(
+                        interactive.lexer_thread.state, interactive.parser_state)
+                except EOFError:
+                    return interactive.feed_eof(interactive.lexer_thread.state.last_token)
+                if (token.type not in ("WORD", "NAME") and "WORD" in interactive.choices()
+                        and _OPEN_WORD.fullmatch(token.value) and token.value.lower() not in _NEVER_NOUNS):
+                    choices.append((interactive.copy(deepcopy_values=False), Token.new_borrow_pos("WORD", token.value, token)))
+            else:
+                token, pending = pending, None
+            interactive.feed_token(token)
+            interactive.lexer_thread.state.last_token = token
+        except UnexpectedInput:
+            if not choices or rereads >= MAX_REREADS:
+                return None
+            rereads += 1
+            interactive, pending = choices.pop()
+
+
 class Parser:
     """The grammar sets, each an LALR parser built once (lazily) and reused.
 
@@ -173,12 +221,15 @@ class Parser:
         spans, and the position of a failure, are in ``text`` itself.
         """
         split, offsets = split_clitics(text)
+        lark = self.grammar(context)
         try:
-            tree = self.grammar(context).parse(split)
+            tree = lark.parse(split)
         except UnexpectedInput as exc:
-            if offsets is not None and isinstance(exc.pos_in_stream, int) and 0 <= exc.pos_in_stream < len(offsets):
-                exc.pos_in_stream = offsets[exc.pos_in_stream]
-            raise
+            tree = _reread_keywords_as_words(lark, split)
+            if tree is None:
+                if offsets is not None and isinstance(exc.pos_in_stream, int) and 0 <= exc.pos_in_stream < len(offsets):
+                    exc.pos_in_stream = offsets[exc.pos_in_stream]
+                raise
         _, builder = _SETS[context]
         try:
             return builder(text, offsets).transform(tree)

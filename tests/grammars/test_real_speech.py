@@ -162,3 +162,57 @@ def test_where_we_can_find_is_being_located_at_where():
 
 def test_head_word_stops_at_the_first_modifier():
     assert head_word("the red door of the kitchen") == "door"
+
+
+# ----- keywords that are nouns: the reparse that reads a keyword as a word --------------
+
+@pytest.mark.parametrize("text, expected", [
+    # "control" could start an INSPECTING, "can" the modal of "can you"
+    ("search the living room for the remote control",
+     [("LOCATING", {"GROUND": "the living room", "SOUGHT_ENTITY": "for the remote control"})]),
+    ("take the corn can on the kitchen table", [("TAKING", {"THEME": "the corn can on the kitchen table"})]),
+    ("take the remote control and turn on the tv",
+     [("TAKING", {"THEME": "the remote control"}),
+      ("CHANGE_OPERATIONAL_STATE", {"OPERATIONAL_STATE": "on", "DEVICE": "the tv"})]),
+])
+def test_a_keyword_the_grammar_can_also_take_as_a_noun_is_reread_as_one(text, expected):
+    assert frames_of(text) == expected
+
+
+def test_a_keyword_that_is_a_verb_where_it_stands_stays_a_verb():
+    # the ordinary parse succeeds: no reread changes it
+    assert frames_of("take the remote and control the door") == [
+        ("TAKING", {"THEME": "the remote"}), ("INSPECTING", {"GROUND": "the door"})]
+
+
+def test_and_or_the_are_never_nouns():
+    with pytest.raises(ParseError):
+        parse("find the bottle of water and water the plant")
+    assert frames_of("find the cup and the plate") == [("LOCATING", {"SOUGHT_ENTITY": "the cup and the plate"})]
+
+
+def test_the_reparse_gives_up_on_text_no_reading_accepts():
+    with pytest.raises(ParseError):
+        parse("control control control can can can the the")
+
+
+# ----- more phrasings ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, expected", [
+    ("bring me my aspirin it is in one of the drawers",
+     [("BRINGING", {"BENEFICIARY": "me", "THEME": "my aspirin"}),
+      ("BEING_LOCATED", {"THEME": "it", "LOCATION": "in one of the drawers"})]),
+    ("find the black pen it should be on the nightstand",
+     [("LOCATING", {"SOUGHT_ENTITY": "the black pen"}),
+      ("BEING_LOCATED", {"THEME": "it", "LOCATION": "on the nightstand"})]),
+    ("check for any messages", [("INSPECTING", {"UNWANTED_ENTITY": "for any messages"})]),
+    ("take out the garbage", [("BRINGING", {"GOAL": "out", "THEME": "the garbage"})]),
+    ("bring over the gray folder", [("BRINGING", {"AREA": "over", "THEME": "the gray folder"})]),
+    ("take the screwdriver to daniele", [("BRINGING", {"THEME": "the screwdriver", "BENEFICIARY": "to daniele"})]),
+    ("take the mug to kitchen", [("BRINGING", {"THEME": "the mug", "GOAL": "to kitchen"})]),
+    ("fully lower the window blinds", [("CLOSURE", {"CONTAINER_PORTAL": "the window blinds"})]),
+    ("get into the lab", [("MOTION", {"GOAL": "into the lab"})]),
+    ("look around the room", [("LOCATING", {"GROUND": "around the room"})]),
+])
+def test_more_real_phrasings(text, expected):
+    assert frames_of(text) == expected
