@@ -28,6 +28,7 @@ __all__ = [
     "ParseError",
     "FrameName",
     "Frame",
+    "Frames",
     "ROBOT_FRAMES",
     "head_word",
     "FrameBuilder",
@@ -137,6 +138,21 @@ class Frame:
         return out
 
 
+class Frames(list):
+    """The frames of an utterance (a list), and what it said that no frame covers.
+
+    Attributes:
+        unknown: the later commands whose verb no frame has, in the user's words
+            ("go to the hall and clean the mirror" -> ``("clean the mirror",)``):
+            they give no frame (HuRIC leaves them unannotated), and the robot says
+            it does not know how to do them.
+    """
+
+    def __init__(self, frames: Iterable[Frame] = (), unknown: Iterable[str] = ()):
+        super().__init__(frames)
+        self.unknown: tuple[str, ...] = tuple(unknown)
+
+
 # ----- the transformers ------------------------------------------------------
 
 @dataclass
@@ -149,6 +165,12 @@ class _Element:
 
 @dataclass
 class _Lu:
+    start: int
+    end: int
+
+
+@dataclass
+class _Unknown:
     start: int
     end: int
 
@@ -419,12 +441,20 @@ class MotionFrames(FrameBuilder):
                           head.lexical_unit, head.text)
         return frames
 
-    def start(self, children: list) -> list[Frame]:
+    @v_args(meta=True)
+    def unknown_action(self, meta: Any, children: list) -> _Unknown:
+        """A command with a verb no frame has: its span only (frames inside it are dropped)."""
+        return _Unknown(meta.start_pos, meta.end_pos)
+
+    def start(self, children: list) -> Frames:
         # "let 's go": the THEME of the motion that follows
         frames = []
+        unknown: list[str] = []
         us: str | None = None
         for p in _flatten(children):
-            if isinstance(p, _Element) and p.name == "LET_US":
+            if isinstance(p, _Unknown):
+                unknown.append(self.span(p.start, p.end))
+            elif isinstance(p, _Element) and p.name == "LET_US":
                 us = self.span(p.start, p.end)
             elif isinstance(p, Frame):
                 if us is not None and p.name is FrameName.MOTION and "THEME" not in p.element_names:
@@ -438,7 +468,7 @@ class MotionFrames(FrameBuilder):
                 prev = next((p.lexical_unit for p in reversed(out) if p.name is FrameName.MOTION), "go")
                 f = Frame(f.name, f.elements, prev, f.text)
             out.append(f)
-        return out
+        return Frames(out, unknown)
 
 
 class CategorizationFrames(FrameBuilder):

@@ -398,7 +398,8 @@ def _parse_error(text: str, errors: list[tuple[Context, UnexpectedInput]]) -> Pa
 
 def _position(exc: UnexpectedInput, text: str) -> int:
     pos = getattr(exc, "pos_in_stream", None)
-    if isinstance(exc, UnexpectedEOF) or pos is None or pos < 0:
+    if isinstance(exc, UnexpectedEOF) or pos is None or pos < 0 or (
+            isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
         return len(text)
     return pos
 

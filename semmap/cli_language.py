@@ -41,7 +41,17 @@ def _frames_text(frames) -> str:
         els = ", ".join(f"{k}={v!r}" for k, v in f.elements)
         mark = "  [proposed: the robot asks before acting]" if f.proposed else ""
         lines.append(f"{f.name.value}({f.lexical_unit!r}{', ' if els else ''}{els}){mark}")
+    lines += [f"unknown: {u!r} (no frame has its verb)" for u in getattr(frames, "unknown", ())]
     return "\n".join(lines)
+
+
+def frames_json(frames: list) -> dict:
+    """``{"frames": [...]}``, plus ``"unknown": [...]`` for later commands whose verb no frame has."""
+    out: dict = {"frames": [f.to_json() for f in frames]}
+    unknown = getattr(frames, "unknown", ())
+    if unknown:
+        out["unknown"] = list(unknown)
+    return out
 
 
 def cmd_parse(args: argparse.Namespace) -> int:
@@ -50,7 +60,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
     if args.text is not None:
         frames = parse(args.text, args.context, fallback=not args.strict)
         if args.json:
-            print(json.dumps({"frames": [f.to_json() for f in frames]}, ensure_ascii=False))
+            print(json.dumps(frames_json(frames), ensure_ascii=False))
         else:
             print(_frames_text(frames))
         return 0
@@ -63,7 +73,7 @@ def cmd_parse(args: argparse.Namespace) -> int:
     for line in lines:
         try:
             frames = parse(line, args.context, fallback=not args.strict)
-            out = {"frames": [f.to_json() for f in frames]}
+            out = frames_json(frames)
         except ParseError as exc:
             failed += 1
             out = {"error": str(exc)}

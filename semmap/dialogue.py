@@ -21,7 +21,7 @@ the KB: a malformed or hostile line gets a reply and leaves the world as it was.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 from grammars.fallback import describe
@@ -112,6 +112,14 @@ _UNSUPPORTED = {
 }
 
 
+def with_unknown(turn: Turn, frames: list[Frame]) -> Turn:
+    """``turn`` whose reply also says which commands had a verb no frame has ("... and clean the mirror")."""
+    unknown = getattr(frames, "unknown", ())
+    if not unknown:
+        return turn
+    return replace(turn, reply=turn.reply + "".join(f" I don't know how to {u}." for u in unknown))
+
+
 class Dialogue:
     """The robot's side of a conversation over one world KB."""
 
@@ -156,7 +164,7 @@ class Dialogue:
                 return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
-        return self._run(text, frames)
+        return with_unknown(self._run(text, frames), frames)
 
     def _propose(self, text: str, frames: list[Frame]) -> Turn:
         if not any(f.name in ROBOT_FRAMES for f in frames):

@@ -47,7 +47,7 @@ from mapping.occupancy import MapError
 from mapping.planning import NoRouteError
 from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
-from semmap.dialogue import Dialogue, Turn
+from semmap.dialogue import Dialogue, Turn, with_unknown
 from semmap.sim import DotObservation, SimError, SimRobot, load_scene
 
 __all__ = ["RobotError", "Signature", "RobotExecutor", "RobotSession", "world_semantic_map",
@@ -690,17 +690,17 @@ class RobotSession:
         if len(frames) == 1:
             f = frames[0]
             if f.name is FrameName.CATEGORIZATION:
-                return self._prefixed(lead, self._categorize(text, f))
+                return self._prefixed(lead, with_unknown(self._categorize(text, f), frames))
             if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING):
                 g = ground(self.kb, f)
                 if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT):
-                    return self._prefixed(lead, self._ask_help(text, f, g))
+                    return self._prefixed(lead, with_unknown(self._ask_help(text, f, g), frames))
                 if g.grounded and g.action is GAction.INSPECT:
                     r = g.referents[0]
                     name = self._name(r.symbol)
                     reply = self.command(Condition.INSPECT, target=name, pose=r.pose, symbol=r.symbol,
                                          state=f.get("DESIRED_STATE"))
-                    return self._prefixed(lead, Turn(text, (f,), (g,), g.action.value, reply))
+                    return self._prefixed(lead, with_unknown(Turn(text, (f,), (g,), g.action.value, reply), frames))
         if self.run.in_state(State.TAGGING):
             self.command(Condition.NO)
             lead += "(I stop tagging.) "

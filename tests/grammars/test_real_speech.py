@@ -186,8 +186,10 @@ def test_a_keyword_that_is_a_verb_where_it_stands_stays_a_verb():
 
 
 def test_and_or_the_are_never_nouns():
-    with pytest.raises(ParseError):
-        parse("find the bottle of water and water the plant")
+    frames = parse("find the bottle of water and water the plant")
+    assert frames == [Frame(FrameName.LOCATING, (("SOUGHT_ENTITY", "the bottle of water"),), "find",
+                            "find the bottle of water and water the plant")]
+    assert frames.unknown == ("water the plant",)
     assert frames_of("find the cup and the plate") == [("LOCATING", {"SOUGHT_ENTITY": "the cup and the plate"})]
 
 
@@ -216,3 +218,23 @@ def test_the_reparse_gives_up_on_text_no_reading_accepts():
 ])
 def test_more_real_phrasings(text, expected):
     assert frames_of(text) == expected
+
+
+# ----- a later command whose verb no frame has -------------------------------------------
+
+def test_a_later_command_with_an_unknown_verb_gives_no_frame_but_is_kept():
+    frames = parse("go to the bathroom take the rag go to the hall and clean the mirror that is in the hall")
+    assert [f.name.value for f in frames] == ["MOTION", "TAKING", "MOTION"]
+    assert frames.unknown == ("clean the mirror that is in the hall",)
+    assert parse("go to the kitchen").unknown == ()
+
+
+def test_an_unknown_verb_said_first_is_still_refused():
+    with pytest.raises(ParseError):
+        parse("clean the mirror")
+
+
+def test_an_unknown_verb_with_nothing_after_it_is_refused_where_the_text_ends():
+    with pytest.raises(ParseError) as err:
+        parse("go to the kitchen and blah")
+    assert "ends too early" in str(err.value) and err.value.position == len("go to the kitchen and blah")

@@ -180,3 +180,20 @@ def test_parse_cli_marks_a_proposal(tmp_path):
     strict = subprocess.run([sys.executable, "-m", "semmap.cli", "parse", BEYOND_LAB, "--strict"],
                             cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert strict.returncode == 2 and "cannot understand" in strict.stderr
+
+
+def test_a_later_command_with_a_verb_no_frame_has_is_said_not_done(kb):
+    before = snapshot(kb)
+    turn = Dialogue(kb).handle("go to the phd room and clean the mirror")
+    assert turn.action == "GO_TO" and [f.name.value for f in turn.frames] == ["MOTION"]
+    assert turn.reply == "Going to the phd room at (3.20, 4.10). I don't know how to clean the mirror."
+    assert snapshot(kb) == before
+
+
+def test_parse_cli_lists_the_commands_no_frame_has(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "semmap.cli", "parse", "go to the hall and water the plant", "--json"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout) == {"frames": [{"frame": "MOTION", "lexical_unit": "go",
+                                                  "elements": {"GOAL": "to the hall"}}],
+                                      "unknown": ["water the plant"]}
