@@ -18,7 +18,7 @@ from __future__ import annotations
 import enum
 import re
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from lark import Token, Transformer, Tree, v_args
 
@@ -348,6 +348,12 @@ def _flatten(items: Iterable) -> Iterable:
             yield item
 
 
+def _renamed(frame: Frame, name_of: Callable[[str, str], str], name: FrameName | None = None) -> Frame:
+    """``frame`` with each element renamed by ``name_of(element, span)`` (and the frame by ``name``)."""
+    return Frame(name or frame.name, tuple((name_of(n, span), span) for n, span in frame.elements),
+                 frame.lexical_unit, frame.text)
+
+
 def _frame_method(name: FrameName, rename: dict | None = None):
     def method(self: FrameBuilder, children: list) -> list[Frame]:
         return self.frame(name, children, rename)
@@ -370,16 +376,15 @@ class MotionFrames(FrameBuilder):
     def bringing(self, children: list) -> list[Frame]:
         """A BRINGING frame; "to the person ..." is its BENEFICIARY, not its GOAL."""
         frames = self.frame(FrameName.BRINGING, children)
-        head = frames[0]
-        names = head.element_names
-        elements = []
-        for n, span in head.elements:
+        has_beneficiary = "BENEFICIARY" in frames[0].element_names
+
+        def name_of(n: str, span: str) -> str:
             words = span.split()
-            if (n == "GOAL" and "BENEFICIARY" not in names and len(words) > 1 and words[0].lower() == "to"
+            if (n == "GOAL" and not has_beneficiary and len(words) > 1 and words[0].lower() == "to"
                     and (head_word(" ".join(words[1:])) in _PERSON_NOUNS or _is_name(words[1:]))):
-                n = "BENEFICIARY"
-            elements.append((n, span))
-        frames[0] = Frame(head.name, tuple(elements), head.lexical_unit, head.text)
+                return "BENEFICIARY"
+            return n
+        frames[0] = _renamed(frames[0], name_of)
         return frames
     taking = _frame_method(FrameName.TAKING)
     def placing(self, children: list) -> list[Frame]:
@@ -387,8 +392,8 @@ class MotionFrames(FrameBuilder):
         frames = self.frame(FrameName.PLACING, children)
         head = frames[0]
         if "OPERATIONAL_STATE" in head.element_names:
-            elements = tuple(("DEVICE" if n == "THEME" else n, s) for n, s in head.elements)
-            frames[0] = Frame(FrameName.CHANGE_OPERATIONAL_STATE, elements, head.lexical_unit, head.text)
+            frames[0] = _renamed(head, lambda n, _: "DEVICE" if n == "THEME" else n,
+                                 FrameName.CHANGE_OPERATIONAL_STATE)
         return frames
 
     def locating(self, children: list) -> list[Frame]:
@@ -397,12 +402,12 @@ class MotionFrames(FrameBuilder):
         head = frames[0]
         if "SEARCH_OBJECT" in head.element_names:
             sought = "SOUGHT_ENTITY" in head.element_names
-            elements = []
-            for n, span in head.elements:
-                if n == "SEARCH_OBJECT":
-                    n = "GROUND" if sought or span.split()[0].lower() in _HEAD_END else "SOUGHT_ENTITY"
-                elements.append((n, span))
-            frames[0] = Frame(head.name, tuple(elements), head.lexical_unit, head.text)
+
+            def name_of(n: str, span: str) -> str:
+                if n != "SEARCH_OBJECT":
+                    return n
+                return "GROUND" if sought or span.split()[0].lower() in _HEAD_END else "SOUGHT_ENTITY"
+            frames[0] = _renamed(head, name_of)
         return frames
     change_operational_state = _frame_method(FrameName.CHANGE_OPERATIONAL_STATE)
     giving = _frame_method(FrameName.GIVING)
@@ -437,8 +442,7 @@ class MotionFrames(FrameBuilder):
         head = frames[0]
         obj = head.get("CLOSURE_OBJECT", "")
         role = "CONTAINER_PORTAL" if head_word(obj) in _PORTALS else "CONTAINING_OBJECT"
-        frames[0] = Frame(head.name, tuple((role if n == "CLOSURE_OBJECT" else n, s) for n, s in head.elements),
-                          head.lexical_unit, head.text)
+        frames[0] = _renamed(head, lambda n, _: role if n == "CLOSURE_OBJECT" else n)
         return frames
 
     @v_args(meta=True)
