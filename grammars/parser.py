@@ -50,6 +50,9 @@ __all__ = ["Context", "Parser", "parse", "propose", "default_parser", "split_cli
 
 #: longest utterance accepted, in characters (a spoken command is far shorter)
 MAX_LENGTH = 1000
+#: longest lead-in clause tried before a command, in words after its subject
+#: ("there 's a wristwatch on the couch side table | can you bring it to me" has 8)
+MAX_LEAD_IN_WORDS = 16
 
 _HERE = Path(__file__).resolve().parent
 
@@ -327,7 +330,7 @@ class Parser:
         if subject is None:
             return []
         # the clause needs its subject and at least one word after it
-        for k in range(subject + 2, len(words)):
+        for k in range(subject + 2, min(len(words), subject + 2 + MAX_LEAD_IN_WORDS)):
             if words[k - 1][1] in _NOT_BEFORE_COMMAND:
                 continue
             tail = text[words[k][0]:]
