@@ -28,10 +28,14 @@ Examples:
 from __future__ import annotations
 
 import enum
+import hashlib
+import os
 import re
+import tempfile
 import threading
 from pathlib import Path
 
+import lark as lark_module
 from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
@@ -46,7 +50,7 @@ from grammars.frames import (
 )
 
 __all__ = ["Context", "Parser", "parse", "propose", "default_parser", "split_clitics", "MAX_LENGTH",
-           "LEAD_IN_SUBJECTS"]
+           "LEAD_IN_SUBJECTS", "build_grammar", "grammar_cache_dir"]
 
 #: longest utterance accepted, in characters (a spoken command is far shorter)
 MAX_LENGTH = 1000
@@ -145,6 +149,65 @@ def _grammar_text(files: tuple[str, ...]) -> str:
     return "\n".join((_HERE / name).read_text(encoding="utf-8") for name in files)
 
 
+#: how every grammar set is built (LALR, contextual lexer, positions kept for the spans)
+_LARK_OPTIONS = {"parser": "lalr", "lexer": "contextual", "propagate_positions": True, "maybe_placeholders": False}
+
+
+def grammar_cache_dir() -> Path | None:
+    """Where built parsers are kept between runs, or None when caching is off.
+
+    ``$SEMMAP_CACHE_DIR``, else ``$XDG_CACHE_HOME/semmap``, else ``~/.cache/semmap``;
+    ``SEMMAP_NO_GRAMMAR_CACHE=1`` turns the cache off.
+    """
+    if os.environ.get("SEMMAP_NO_GRAMMAR_CACHE") == "1":
+        return None
+    if os.environ.get("SEMMAP_CACHE_DIR"):
+        return Path(os.environ["SEMMAP_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "semmap"
+
+
+def build_grammar(text: str) -> Lark:
+    """The LALR parser of a grammar text, loaded from the cache when it was built before.
+
+    Building the motion set's tables takes seconds; loading them, a fraction of a
+    second, so ``semmap parse`` and ``semmap run`` start quickly.  The cache file is
+    named by a hash of the grammar text, the options and Lark's version (a changed
+    grammar never loads stale tables), written atomically, and loaded only if it
+    belongs to this user and nobody else can write it (it is a pickle).  A cache that
+    cannot be read or written is ignored: the parser is built as without one.
+    """
+    folder = grammar_cache_dir()
+    if folder is None:
+        return Lark(text, **_LARK_OPTIONS)
+    key = hashlib.sha256(f"{lark_module.__version__}\n{sorted(_LARK_OPTIONS.items())}\n{text}".encode()).hexdigest()
+    path = folder / f"grammar-{key[:32]}.pickle"
+    try:
+        st = path.stat()
+        if st.st_uid == os.getuid() and not st.st_mode & 0o022:
+            with path.open("rb") as f:
+                return Lark.load(f)
+    except FileNotFoundError:
+        pass
+    except Exception:  # noqa: BLE001 - a damaged or foreign cache file is rebuilt, never trusted
+        pass
+    built = Lark(text, **_LARK_OPTIONS)
+    tmp = None
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".grammar-", suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            built.save(f)
+        os.replace(tmp, path)
+        tmp = None
+    except OSError:
+        pass  # a read-only home: no cache, the parser still works
+    finally:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+    return built
+
+
 #: most alternative readings :func:`_reread_keywords_as_words` tries before giving up
 MAX_REREADS = 32
 _OPEN_WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
@@ -212,8 +275,7 @@ class Parser:
                 lark = self._lark.get(context)
                 if lark is None:
                     files, _ = _SETS[context]
-                    lark = Lark(_grammar_text(files), parser="lalr", lexer="contextual",
-                                propagate_positions=True, maybe_placeholders=False)
+                    lark = build_grammar(_grammar_text(files))
                     self._lark[context] = lark
         return lark
 

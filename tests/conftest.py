@@ -10,6 +10,21 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = ROOT.parent / "shared" / "data"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def grammar_cache(tmp_path_factory):
+    """Built grammars are cached in a folder of this test session (and shared with the CLI it runs)."""
+    import os
+
+    folder = tmp_path_factory.mktemp("grammar-cache")
+    old = os.environ.get("SEMMAP_CACHE_DIR")
+    os.environ["SEMMAP_CACHE_DIR"] = str(folder)
+    yield folder
+    if old is None:
+        os.environ.pop("SEMMAP_CACHE_DIR", None)
+    else:
+        os.environ["SEMMAP_CACHE_DIR"] = old
+
+
 @pytest.fixture
 def world(tmp_path):
     """An open, empty world in a temporary folder."""
