@@ -3,13 +3,16 @@
 Goals: <= 0.3 ms parse median; <= 1 ms parse + ground median.  The baseline,
 measured in the same run, is the same motion grammar parsed by Lark's Earley
 parser (what the grammar would cost without LALR); ratios are printed.
-Commands: the HuRIC corpus when ``../shared/data`` is there, else a built-in
+Start-up: building the three grammar sets' LALR tables from scratch, against
+loading them from the grammar cache (grammars.parser.build_grammar), both in a
+cache folder of this run.  Commands: the HuRIC corpus when ``../shared/data`` is there, else a built-in
 list.  Ends with one JSON line of all figures.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -22,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 from lark import Lark  # noqa: E402
 
 from grammars.frames import ParseError  # noqa: E402
-from grammars.parser import Context, Parser, _SETS, _grammar_text  # noqa: E402
+from grammars.parser import Context, Parser, _SETS, _grammar_text, build_grammar  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "huric" / "huric_en.jsonl"
 BUILTIN = ["go to the phd room", "follow me", "turn left", "go to the kitchen and then follow me",
@@ -54,8 +57,31 @@ def p99(xs: list[float]) -> float:
     return xs[min(len(xs) - 1, int(0.99 * len(xs)))]
 
 
+def startup() -> dict:
+    """Seconds to build every grammar set with an empty cache, and to load them from it."""
+    with tempfile.TemporaryDirectory() as folder:
+        old = os.environ.get("SEMMAP_CACHE_DIR")
+        os.environ["SEMMAP_CACHE_DIR"] = folder
+        try:
+            out = {}
+            for label in ("build", "load"):
+                t0 = time.perf_counter()
+                for c in Context:
+                    build_grammar(_grammar_text(_SETS[c][0]))
+                out[f"grammars_{label}_s"] = round(time.perf_counter() - t0, 3)
+        finally:
+            if old is None:
+                os.environ.pop("SEMMAP_CACHE_DIR")
+            else:
+                os.environ["SEMMAP_CACHE_DIR"] = old
+    return out
+
+
 def main() -> int:
     texts = commands()
+    start = startup()
+    print(f"start-up: grammar sets built in {start['grammars_build_s']} s, loaded from the cache in "
+          f"{start['grammars_load_s']} s ({start['grammars_build_s'] / start['grammars_load_s']:.1f}x faster)")
     parser = Parser()
     for c in Context:
         parser.grammar(c)  # build outside the timings
@@ -71,7 +97,8 @@ def main() -> int:
     base = timed(earley_parse, sample)
     figures = {"commands": len(texts), "parse_median_ms": round(statistics.median(lalr), 4),
                "parse_p99_ms": round(p99(lalr), 4),
-               "earley_median_ms": round(statistics.median(base), 4), "earley_p99_ms": round(p99(base), 4)}
+               "earley_median_ms": round(statistics.median(base), 4), "earley_p99_ms": round(p99(base), 4),
+               **start}
     figures["earley_over_lalr"] = round(figures["earley_median_ms"] / figures["parse_median_ms"], 1)
     print(f"parse (LALR, motion set first): median {figures['parse_median_ms']} ms, p99 {figures['parse_p99_ms']} ms"
           f"  over {len(lalr)} parses")
