@@ -152,31 +152,56 @@ check_fact(Fact) :-
 %
 %  Add the clauses of File (a snapshot written by kb_write_snapshot/2, or
 %  any file of facts with dynamic/1 and encoding/1 directives) to Module.
+%  A rule, a non-ground fact, or a fact or dynamic/1 declaration of a derived
+%  predicate is refused: none can come from kb_write_snapshot/2, and each
+%  would change what the schema's rules answer (a rule would run its body).
 kb_load_snapshot(M, File) :-
+    module_property(world, exports(Derived)),
     setup_call_cleanup(
         open(File, read, In, [encoding(utf8)]),
-        load_terms(In, M),
+        load_terms(In, M, Derived),
         close(In)).
 
-load_terms(In, M) :-
+load_terms(In, M, Derived) :-
     read_term(In, T, [syntax_errors(error)]),
     (   T == end_of_file
     ->  true
-    ;   load_term(T, M),
-        load_terms(In, M)
+    ;   load_term(T, M, Derived),
+        load_terms(In, M, Derived)
     ).
 
-load_term((:- Directive), M) :- !,
-    load_directive(Directive, M).
-load_term(Fact, M) :-
+load_term((:- Directive), M, Derived) :- !,
+    load_directive(Directive, M, Derived).
+load_term(Fact, M, Derived) :-
+    check_fact(Fact),
+    functor(Fact, N, A),
+    not_derived(N/A, Derived),
     assertz(M:Fact).
 
-load_directive(encoding(_), _) :- !.
-load_directive(dynamic(Spec), M) :- !,
+load_directive(encoding(_), _, _) :- !.
+load_directive(dynamic(Spec), M, Derived) :- !,
+    forall(spec_pi(Spec, PI), not_derived(PI, Derived)),
     dynamic(M:Spec).
-load_directive(use_module(_), _) :- !.
-load_directive(D, _) :-
+load_directive(use_module(_), _, _) :- !.
+load_directive(D, _, _) :-
     throw(error(permission_error(execute, directive, D), _)).
+
+not_derived(PI, Derived) :-
+    (   memberchk(PI, Derived)
+    ->  throw(error(permission_error(modify, derived_predicate, PI), _))
+    ;   true
+    ).
+
+spec_pi(Spec, _) :-
+    var(Spec), !,
+    throw(error(instantiation_error, _)).
+spec_pi((A, B), PI) :- !,
+    (   spec_pi(A, PI) ;   spec_pi(B, PI) ).
+spec_pi(List, PI) :-
+    is_list(List), !,
+    member(S, List),
+    spec_pi(S, PI).
+spec_pi(PI, PI).
 
 %! kb_write_snapshot(+Module, +File) is det.
 %
@@ -216,8 +241,14 @@ world_predicate(M, N, A) :-
 %  list Name=Value of its named variables, Texts the same values written as
 %  the toplevel writes them.
 kb_solve(M, GoalText, Bindings, Texts) :-
-    term_string(Goal, GoalText, [variable_names(Bindings)]),
+    read_one_term(GoalText, Goal, [variable_names(Bindings)]),
+    refuse_halt(Goal),
     M:Goal,
+    (   acyclic_term(Bindings)
+    ->  true
+    ;   throw(error(representation_error(acyclic_term),
+                    context(_, 'an answer is a cyclic term, such as X = f(X), which cannot be shown: ask for a part of it')))
+    ),
     findall(Name=Text,
             ( member(Name=Value, Bindings),
               format(string(Text), '~W',
@@ -225,6 +256,58 @@ kb_solve(M, GoalText, Bindings, Texts) :-
                               spacing(next_argument)]])
             ),
             Texts).
+
+%  halt/0,1 would end the process that holds the world instead of answering;
+%  the goal positions of the control constructs are looked into too.
+refuse_halt(G) :-
+    var(G), !.
+refuse_halt(G) :-
+    (   G = halt ; G = halt(_) ), !,
+    functor(G, _, A),
+    throw(error(permission_error(call, procedure, halt/A),
+                context(_, 'halt would end semmap rather than answer: leave it out (halt. on a line of its own leaves the REPL)'))).
+refuse_halt(G) :-
+    subgoals(G, Gs), !,
+    maplist(refuse_halt, Gs).
+refuse_halt(_).
+
+subgoals((A, B), [A, B]).
+subgoals((A ; B), [A, B]).
+subgoals((A -> B), [A, B]).
+subgoals((A *-> B), [A, B]).
+subgoals(\+ A, [A]).
+subgoals(call(A), [A]).
+subgoals(once(A), [A]).
+subgoals(ignore(A), [A]).
+subgoals(forall(A, B), [A, B]).
+subgoals(findall(_, A, _), [A]).
+subgoals(catch(A, _, B), [A, B]).
+subgoals(_^A, [A]).
+
+%! read_one_term(+Text, -Term, +Options) is det.
+%
+%  Term is the one term of Text (a final full stop optional), read with
+%  term_string/3 and Options.  term_string/3 alone reads the first term and
+%  ignores the rest, so "area(x). area(y)" would read as area(x) and
+%  "area(X). halt" as area(X): anything but layout or a comment after the
+%  term is a syntax error here.
+read_one_term(Text, Term, Options) :-
+    term_string(Term, Text, [subterm_positions(Pos)|Options]),
+    (   Term == end_of_file                       % empty text: no position
+    ->  true
+    ;   arg(2, Pos, To),
+        sub_string(Text, To, _, 0, After0),
+        split_string(After0, "", " \t\r\n", [After1]),
+        (   sub_string(After1, 0, 1, _, ".")
+        ->  sub_string(After1, 1, _, 0, After)
+        ;   After = After1
+        ),
+        (   catch(term_string(Rest, After), _, fail),
+            Rest == end_of_file
+        ->  true
+        ;   throw(error(syntax_error('one term only: remove what follows it'), string(Text, To)))
+        )
+    ).
 
 %! kb_message(+Error, -Text) is det.
 %
@@ -248,7 +331,7 @@ message_to_codes(E, Codes) :-
 %  Parse Text as one term, its variables bound to '$VAR'(Name) so that the
 %  Python side sees their names (anonymous ones as '$VAR'('_')).
 kb_read_term(Text, Term) :-
-    term_string(Term, Text, [variable_names(Names)]),
+    read_one_term(Text, Term, [variable_names(Names)]),
     maplist(bind_var_name, Names),
     term_variables(Term, Rest),
     maplist(=('$VAR'('_')), Rest).
@@ -290,11 +373,17 @@ check_fact_kind(Head) :-
     ->  throw(error(derived, _))
     ;   predicate_property(system:Head, defined)
     ->  throw(error(builtin, _))
-    ;   Head = (_ :- _)
+    ;   ( Head = (_ :- _) ; Head = (_ --> _) )
     ->  throw(error(rule, _))
+    ;   ( Head = (:- _) ; Head = (?- _) )
+    ->  throw(error(directive, _))
+    ;   Head == end_of_file
+    ->  throw(error(end_of_file, _))
     ;   fail
     ).
 
 message_text(derived, 'it is a rule of the schema (kb/world.pl), derived from the facts').
 message_text(builtin, 'it is a Prolog built-in').
 message_text(rule, 'only facts may be asserted, not rules').
+message_text(directive, 'it is a directive, not a fact: the snapshot would run it when loaded').
+message_text(end_of_file, 'a fact end_of_file would end the snapshot there when it is loaded').

@@ -146,6 +146,7 @@ class WorldKB:
     def _load(self) -> None:
         snapshot = self.path / SNAPSHOT
         if snapshot.exists():
+            _check_utf8(snapshot)
             try:
                 ENGINE.run("kb_load_snapshot", self.module, String(str(snapshot)), module="kbapi")
             except PrologException as e:
@@ -409,9 +410,11 @@ class WorldKB:
     def parse_term(self, text: str) -> Any:
         """Parse user-typed Prolog text into a term (variables as :class:`Var`)."""
         self._check_open()
+        body = text.strip().removesuffix(".")
+        if not body.strip():
+            raise KBError("nothing to read: type a term such as area(kitchen)")
         try:
-            answer = ENGINE.run("kb_read_term", String(text.strip().removesuffix(".")), Var("T"),
-                                module="kbapi")
+            answer = ENGINE.run("kb_read_term", String(body), Var("T"), module="kbapi")
         except PrologException as e:
             raise KBError(f"not a Prolog term: {text!r}", prolog_message=e.message) from None
         return _named_vars(answer["T"])
@@ -492,6 +495,18 @@ class WorldKB:
 
     def __repr__(self) -> str:
         return f"WorldKB({str(self.path)!r}{', readonly' if self.readonly else ''})"
+
+
+def _check_utf8(path: Path) -> None:
+    """Refuse a file that is not UTF-8 before Prolog reads it (its reader warns on
+    several lines, then fails somewhere later)."""
+    data = path.read_bytes()
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise KBError(f"{path} is damaged: not UTF-8 text (line {line}); restore it from a backup "
+                      "or fix the line named") from None
 
 
 def _strip_query(text: str) -> str:

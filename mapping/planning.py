@@ -75,8 +75,8 @@ class Route:
 def navigable(m: OccupancyMap, robot_radius: float = DEFAULT_ROBOT_RADIUS) -> np.ndarray:
     """bool (H, W): pixels where the robot's centre may be: free, and farther than
     ``robot_radius`` from any pixel that is not free (walls and unknown space)."""
-    if robot_radius < 0:
-        raise MapError(f"robot radius must be >= 0 m, got {robot_radius}")
+    if not (math.isfinite(robot_radius) and robot_radius >= 0):
+        raise MapError(f"robot radius must be a finite number >= 0 m, got {robot_radius}")
     free = m.free.astype(np.uint8)
     padded = cv2.copyMakeBorder(free, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0)
     dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]

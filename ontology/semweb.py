@@ -34,6 +34,8 @@ from urllib.parse import quote
 
 import rdflib
 from rdflib import RDF, RDFS, OWL, XSD, Literal, Namespace, URIRef
+from rdflib.plugins.sparql import prepareQuery
+from rdflib.plugins.sparql.algebra import traverse
 
 from kb.terms import Compound, Var, to_text
 from ontology.errors import OntologyError
@@ -164,16 +166,29 @@ def run_sparql(graph: rdflib.Graph, query: str) -> dict:
         ``{"type": "ask", "answer": bool}``, or ``{"type": "graph", "graph": Graph}``.
 
     Raises:
-        OntologyError: a query that does not parse, naming where.
+        OntologyError: a query that does not parse, naming where, or one with a
+            SERVICE block (rdflib would fetch its URL).
     """
     ns = {prefix: URIRef(str(uri)) for prefix, uri in graph.namespaces()}
     ns.update({"sm": URIRef(DOMAIN_NS), "skos": URIRef(SKOS_NS), "rdf": URIRef(str(RDF)),
                "rdfs": URIRef(str(RDFS)), "owl": URIRef(str(OWL)), "xsd": URIRef(str(XSD))})
     try:
-        result = graph.query(query, initNs=ns)
+        prepared = prepareQuery(query, initNs=ns)
     except Exception as e:  # pyparsing / rdflib raise several kinds
         first = " ".join(str(e).split())[:300] or type(e).__name__
         raise OntologyError(f"bad SPARQL query: {first}") from None
+    if _uses_service(prepared):
+        raise OntologyError("SPARQL SERVICE is not supported: a query reads this world's taxonomy and "
+                            "facts only; remove the SERVICE block")
+    try:
+        return _collect(graph, graph.query(prepared))
+    except Exception as e:  # rdflib's evaluation raises what its parts raise (re.error, TypeError, ...)
+        first = " ".join(str(e).split())[:300] or type(e).__name__
+        raise OntologyError(f"the SPARQL query failed while running: {first}") from None
+
+
+def _collect(graph: rdflib.Graph, result: Any) -> dict:
+    """The answers of an evaluated query (evaluation is lazy: this runs it)."""
     if result.type == "ASK":
         return {"type": "ask", "answer": bool(result.askAnswer)}
     if result.type in ("CONSTRUCT", "DESCRIBE"):
@@ -188,6 +203,18 @@ def run_sparql(graph: rdflib.Graph, query: str) -> dict:
     for row in result:
         rows.append({n: row[i] for i, n in enumerate(names) if row[i] is not None})
     return {"type": "select", "vars": names, "rows": rows}
+
+
+def _uses_service(query: Any) -> bool:
+    """True when the query has a SERVICE block, which rdflib would run by fetching a URL."""
+    found = False
+
+    def visit(node: Any) -> None:
+        nonlocal found
+        found = found or getattr(node, "name", None) == "ServiceGraphPattern"
+
+    traverse(query.algebra, visitPre=visit)
+    return found
 
 
 def format_term(graph: rdflib.Graph, node: Any) -> str:

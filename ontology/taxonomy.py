@@ -37,6 +37,7 @@ import io
 import os
 import tempfile
 import types
+import xml.parsers.expat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -171,6 +172,10 @@ class Taxonomy:
         Raises:
             OntologyError: not readable, or a class value of the wrong type.
         """
+        if not data.strip():
+            raise OntologyError(f"{name}: an empty file, not an OWL taxonomy: restore it from a backup, "
+                                "or delete it to start again from the packaged taxonomy")
+        _check_xml(data, name)
         world = owlready2.World()
         try:
             onto = world.get_ontology(DOMAIN_IRI).load(fileobj=io.BytesIO(data), reload=True)
@@ -634,6 +639,17 @@ class Taxonomy:
     def owl_class(self, cls: str) -> ThingClass:
         """The owlready2 class of ``cls``."""
         return self._entities[self._need(cls)]
+
+
+def _check_xml(data: bytes, name: str) -> None:
+    """Refuse malformed XML before owlready2 reads it: its parser prints a traceback
+    on stderr (through ``sys.excepthook``) before it raises."""
+    if not data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
+        return  # not XML: owlready2 reads it as N-Triples and raises cleanly
+    try:
+        xml.parsers.expat.ParserCreate().Parse(data, True)
+    except xml.parsers.expat.ExpatError as e:
+        raise OntologyError(f"{name}: not a readable OWL file (RDF/XML): {e}") from None
 
 
 def load_taxonomy(path: Path | str | None = None) -> Taxonomy:

@@ -615,6 +615,8 @@ class TrajectoryFile:
 
     def image(self, i: int) -> np.ndarray:
         """Frame ``i`` as a grey uint8 image."""
+        if not self.images[i].is_file():  # OpenCV would log a warning of its own
+            raise PlaceError(f"{self.images[i]}: no such image file (frame {i} of {self.folder / 'trajectory.csv'})")
         img = cv2.imread(str(self.images[i]), cv2.IMREAD_GRAYSCALE)
         if img is None:
             raise PlaceError(f"{self.images[i]}: not a readable image (frame {i} of {self.folder / 'trajectory.csv'})")
@@ -657,26 +659,35 @@ def read_trajectory(path: str | Path) -> TrajectoryFile:
     if not csv_path.is_file():
         raise PlaceError(f"{csv_path}: no such trajectory file (expected a folder with trajectory.csv)")
     folder = csv_path.parent
-    with open(csv_path, newline="") as fh:
-        reader = csv.DictReader(fh)
-        need = {"x", "y", "theta", "image"}
-        cols = set(reader.fieldnames or ())
-        if not need <= cols:
-            raise PlaceError(f"{csv_path}: missing column(s) {sorted(need - cols)} (header must have t,x,y,theta,image[,room,label])")
-        poses, times, images, rooms, labels = [], [], [], [], []
-        for n, row in enumerate(reader, start=2):
-            try:
-                poses.append((float(row["x"]), float(row["y"]), float(row["theta"])))
-                times.append(float(row["t"]) if row.get("t") not in (None, "") else float(n - 2))
-                if "room" in cols and row["room"] not in (None, ""):
-                    rooms.append(int(row["room"]))
-            except ValueError as exc:
-                raise PlaceError(f"{csv_path}:{n}: malformed number ({exc})") from None
-            if not row["image"]:
-                raise PlaceError(f"{csv_path}:{n}: empty image path")
-            images.append(folder / row["image"])
-            if "label" in cols and row["label"]:
-                labels.append(row["label"])
+    try:
+        with open(csv_path, newline="", encoding="utf-8") as fh:
+            return _read_trajectory_rows(csv.DictReader(fh), csv_path, folder)
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise PlaceError(f"{csv_path}: not a CSV text file ({exc})") from None
+
+
+def _read_trajectory_rows(reader: csv.DictReader, csv_path: Path, folder: Path) -> TrajectoryFile:
+    """The frames of an open trajectory.csv (see :func:`read_trajectory`)."""
+    need = {"x", "y", "theta", "image"}
+    cols = set(reader.fieldnames or ())
+    if not need <= cols:
+        raise PlaceError(f"{csv_path}: missing column(s) {sorted(need - cols)} (header must have t,x,y,theta,image[,room,label])")
+    poses, times, images, rooms, labels = [], [], [], [], []
+    for n, row in enumerate(reader, start=2):
+        try:
+            poses.append((float(row["x"]), float(row["y"]), float(row["theta"])))
+            times.append(float(row["t"]) if row.get("t") not in (None, "") else float(n - 2))
+            if "room" in cols and row["room"] not in (None, ""):
+                rooms.append(int(row["room"]))
+        except ValueError as exc:
+            raise PlaceError(f"{csv_path}:{n}: malformed number ({exc})") from None
+        except TypeError:  # DictReader gives None for the columns a short row lacks
+            raise PlaceError(f"{csv_path}:{n}: the row has fewer values than the header has columns") from None
+        if not row["image"]:
+            raise PlaceError(f"{csv_path}:{n}: empty image path")
+        images.append(folder / row["image"])
+        if "label" in cols and row["label"]:
+            labels.append(row["label"])
     if not images:
         raise PlaceError(f"{csv_path}: no frames")
     return TrajectoryFile(
@@ -693,6 +704,8 @@ def read_trajectory(path: str | Path) -> TrajectoryFile:
 
 
 def _read_grey(path: str | Path) -> np.ndarray:
+    if not Path(path).is_file():  # OpenCV would log a warning of its own
+        raise PlaceError(f"{path}: no such image file")
     img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if img is None:
         raise PlaceError(f"{path}: not a readable image")

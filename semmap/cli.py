@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -29,6 +30,10 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but usage errors are one line (and exit status 2)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
+        missing = re.fullmatch(r"argument (\S+): expected one argument", message)
+        if missing:  # argparse takes "--pose -1,2,0" for two options
+            option = missing.group(1).split("/")[-1]
+            message += f" (give {option} a value; one that starts with '-' is written {option}=VALUE)"
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
@@ -41,14 +46,19 @@ def format_answer(shown: dict[str, str]) -> str:
 
 def cmd_init(args: argparse.Namespace) -> int:
     path = world_path(args)
+    if path.exists() and not path.is_dir():
+        raise KBError(f"{path} is a file, not a folder: choose another folder for the world")
     if path.exists() and any(path.iterdir()):
         if not args.force:
             raise KBError(f"{path} already exists and is not empty: choose another folder, "
                           "or pass --force to replace it")
     staging = path.with_name(path.name + ".init-tmp")
-    if staging.exists():
-        shutil.rmtree(staging)
-    staging.mkdir(parents=True)
+    try:
+        if staging.exists():
+            shutil.rmtree(staging)
+        staging.mkdir(parents=True)
+    except OSError as e:
+        raise KBError(f"cannot create {path}: {e.strerror or e}; choose another folder") from None
     try:
         if args.example:
             from semmap.cli_mapping import init_example

@@ -37,13 +37,20 @@ __all__ = ["register"]
 # ---------------------------------------------------------------- helpers
 
 def _taxonomy(args: argparse.Namespace, *, for_edit: bool) -> Taxonomy:
-    """The world's taxonomy; a read never writes the world (the packaged one stands in)."""
+    """The world's taxonomy; a read never writes the world (the packaged one stands in).
+
+    For an edit, a world without its own ``domain.owl`` gets the packaged taxonomy
+    with the world's file as its path: the copy is written only when the edit is saved.
+    """
     path = world_path(args)
     if not path.is_dir():
         raise OntologyError(f"no world at {path}: create one with `semmap init -w {path}` (or pass -w DIR)")
-    if for_edit or (path / "domain.owl").exists():
+    if (path / "domain.owl").exists():
         return load_world_taxonomy(path)
-    return load_taxonomy()
+    tax = load_taxonomy()
+    if for_edit:
+        tax.path = path / "domain.owl"
+    return tax
 
 
 def _value_text(value: Any) -> str:
@@ -63,8 +70,8 @@ def _source_text(r: Any) -> str:
 
 def _edit(args: argparse.Namespace, apply: Any, touched: list[str], message: str) -> int:
     """Open the world, apply the edit in memory (raises before any write), save + sync."""
-    tax = _taxonomy(args, for_edit=True)
     with open_world(args) as kb:
+        tax = _taxonomy(args, for_edit=True)
         in_sync = domain_in_sync(kb, tax)
         apply(tax)
         if in_sync:
@@ -256,8 +263,8 @@ def cmd_unset(args: argparse.Namespace) -> int:
 
 
 def cmd_sync(args: argparse.Namespace) -> int:
-    tax = _taxonomy(args, for_edit=True)
     with open_world(args) as kb:
+        tax = load_world_taxonomy(world_path(args))
         if domain_in_sync(kb, tax):
             print(f"the KB already holds the {len(tax)} classes of {tax.path}")
             return 0
@@ -284,6 +291,9 @@ def cmd_sparql(args: argparse.Namespace) -> int:
             query = Path(query[1:]).read_text(encoding="utf-8")
         except OSError as e:
             raise OntologyError(f"cannot read query file {query[1:]}: {e.strerror}") from None
+        except UnicodeDecodeError as e:
+            raise OntologyError(f"cannot read query file {query[1:]}: not UTF-8 text "
+                                f"({e.reason} at byte {e.start})") from None
     graph = _graph(args)
     result = run_sparql(graph, query)
     if result["type"] == "ask":

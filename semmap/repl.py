@@ -47,10 +47,10 @@ def _plain_handler(kb: WorldKB) -> Callable[[str], str]:
 class Repl:
     """A toplevel over one world; ``feed`` lines, read what it prints."""
 
-    def __init__(self, kb: WorldKB, out: TextIO = sys.stdout, ask_more: Callable[[], str] | None = None,
+    def __init__(self, kb: WorldKB, out: TextIO | None = None, ask_more: Callable[[], str] | None = None,
                  plain: Callable[[str], str] | None = None):
         self.kb = kb
-        self.out = out
+        self.out = out if out is not None else sys.stdout  # as it is now, not at import
         self.ask_more = ask_more
         self.plain = plain or _plain_handler(kb)
         self.pending = ""
@@ -163,8 +163,10 @@ def _save_history(readline: object, history: Path) -> None:
         pass
 
 
-def run_repl(kb: WorldKB, history: str | None = None, stdin: TextIO = sys.stdin) -> int:
-    """Run the session until ``halt.`` or end of input; exit status 0."""
+def run_repl(kb: WorldKB, history: str | None = None, stdin: TextIO | None = None) -> int:
+    """Run the session until ``halt.`` or end of input (default: ``sys.stdin`` as it is at the
+    call); exit status 0."""
+    stdin = stdin if stdin is not None else sys.stdin
     interactive = stdin.isatty()
     if interactive:
         path = Path(history or os.environ.get("SEMMAP_HISTORY") or Path.home() / ".semmap_history")

@@ -873,6 +873,10 @@ def make_server(world: str | os.PathLike, *, host: str = "127.0.0.1", port: int 
     view = WorldView(world, allow_prolog=allow_prolog, seed=seed)
     try:
         return WebServer((host, port), view, log=log)
+    except socket.gaierror as e:
+        view.close()
+        raise WebError(f"cannot listen on {host}:{port}: {e.strerror or e}; "
+                       "give --host an address of this machine, such as 127.0.0.1") from None
     except OSError as e:
         view.close()
         raise WebError(f"cannot listen on {host}:{port}: {e.strerror or e}; "
