@@ -164,6 +164,9 @@ class WorldKB:
         truncated = None
         good_end = 0
         for number, raw in enumerate(complete, start=1):
+            if not raw.strip():  # a blank line (an editor's, a copy's): no record
+                good_end += len(raw) + 1
+                continue
             record = self._parse_record(raw)
             if record is None:
                 if number == len(complete) and not tail:
@@ -180,9 +183,10 @@ class WorldKB:
             records += 1
             operations += applied["N"]
             good_end += len(raw) + 1
-        if tail and truncated is None:
+        if tail.strip() and truncated is None:
             truncated = len(complete) + 1
-        if truncated is not None and not self.readonly:
+        # a torn record, or blanks after the last line, is cut off (blanks silently)
+        if (truncated is not None or tail) and not self.readonly:
             # Cut the torn record off so later appends start on a clean line.
             with open(journal, "r+b") as f:
                 f.truncate(good_end)
@@ -193,7 +197,7 @@ class WorldKB:
     @staticmethod
     def _parse_record(raw: bytes) -> tuple[int, str] | None:
         try:
-            line = raw.decode("utf-8", "surrogatepass")
+            line = raw.decode("utf-8", "surrogatepass").strip()  # an editor's indent or \r\n
         except UnicodeDecodeError:
             return None
         body, sep, crc = line.rpartition(" % ")

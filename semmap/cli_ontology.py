@@ -323,6 +323,11 @@ def cmd_export(args: argparse.Namespace) -> int:
         fmt = {"owl": "xml", "rdf": "xml", "turtle": "ttl"}.get(fmt, fmt)
         if fmt not in FORMATS:
             raise OntologyError(f"cannot tell the format of {args.file}: pass --format {'|'.join(FORMATS)}")
+    out = Path(args.file).resolve()
+    world = Path(args.world).resolve()
+    if out.exists() and world in out.parents:
+        raise OntologyError(f"{args.file} is a file of the world {args.world}: export writes over it; "
+                            "give a path outside the world folder or a new file name")
     graph = _graph(args)
     n = export_graph(graph, fmt, args.file)
     print(f"wrote {args.file}: {n} triples ({fmt})")

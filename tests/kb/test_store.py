@@ -299,3 +299,16 @@ def test_instance_of_also_holds_the_papers_unary_class_fact(tmp_path):
         kb.retract_all(term("instance_of", Var("_"), Var("_")))
     with WorldKB.open(tmp_path / "w") as kb:
         assert kb.query_text("'Door'(X)") == []
+
+
+@pytest.mark.parametrize("blanks", [b"\n", b"\n\n", b"\n  \n\r\n", b"  "])
+def test_blank_lines_in_the_journal_are_no_damage(tmp_path, blanks):
+    with WorldKB.open(tmp_path / "w", create=True) as kb:
+        kb.assert_(term("area", "lab"))
+    journal = tmp_path / "w" / JOURNAL
+    journal.write_bytes(blanks + journal.read_bytes() + blanks)
+    with WorldKB.open(tmp_path / "w") as kb:
+        assert areas(kb) == ["lab"] and kb.journal_report.truncated_at_line is None
+        kb.assert_(term("area", "kitchen"))
+    with WorldKB.open(tmp_path / "w") as kb:
+        assert areas(kb) == ["kitchen", "lab"]

@@ -380,6 +380,10 @@ CASES = [
     case("export_into_missing_folder", "export", "-w", "<w>", "--format", "ttl", "<tmp>/nodir/out.ttl",
          needle="does not exist"),
     case("export_onto_a_folder", "export", "-w", "<w>", "--format", "ttl", "<empty>", needle="Is a directory"),
+    case("export_over_the_worlds_own_file", "export", "-w", "<w>", "--format", "ttl", "<w>/world.pl",
+         needle="is a file of the world"),
+    case("export_over_the_worlds_journal", "export", "-w", "<w>", "--format", "xml", "<w>/journal.pl",
+         needle="is a file of the world"),
 
     # build: every bad map and tags file is refused before the world is touched
     *[case(f"build_map_{name}", *BUILD, f"<d>/map_{name}.yaml", OFFICE_TAGS, needle=needle)
