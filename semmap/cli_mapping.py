@@ -172,8 +172,8 @@ def cmd_build(args: argparse.Namespace) -> int:
     tags_path = Path(args.tags)
     tags = load_tags(tags_path, known)
     tags_text = tags_path.read_text(encoding="utf-8")
-    sm = build_world_map(m, tags, robot_radius=args.robot_radius, progress=terminal_progress())
-    with open_world(args) as kb:
+    with open_world(args) as kb:  # a missing or locked world is said before the map is built
+        sm = build_world_map(m, tags, robot_radius=args.robot_radius, progress=terminal_progress())
         n = write_world_map(kb, sm, tags_text)
     print(f"built {world}: {len(tags.areas)} areas, {len(tags.objects)} objects, "
           f"{len(sm.cells.cells)} cells ({sm.grid.x_min:.2f} x {sm.grid.y_min:.2f} m minimum), "
