@@ -11,8 +11,10 @@ keeps, as the robot moves:
   if both criteria hold: (1) its histogram is farther than ``T_LSTM`` (L2)
   from the histogram of every vertex, and (2) a majority (more than half) of
   the SVM labels over the ``w`` frames around it (t - w/2 .. t + w/2)
-  endorses the frame's own label.  Frames are processed w/2 frames late so
-  the window is whole;
+  endorses the frame's own label, and the frame's own SVM accepts it
+  (margin > ``claim_margin``).  Criterion (1) looks at the vertices within
+  ``novelty_reach`` of the robot, the ones that describe where it is.
+  Frames are processed w/2 frames late so the window is whole;
 * the **temporal adjacency matrix** (TAM): each frame is associated with an
   LSTM vertex: the new one, or the one of least histogram distance among the
   vertices of the frame's voted label near the robot (within
@@ -108,6 +110,19 @@ class PlaceGraphParams:
         temporal: use the temporal links (TAM transitions and runs of frames
             voted with one label) to keep same-label vertices together and to
             split places joined only spatially; False is the MST cut alone.
+        novelty_reach: criterion (1) compares a frame's histogram with the
+            vertices within this many metres of the robot (default
+            ``assoc_radius``): the vertices that describe the area it is in.
+            ``math.inf`` compares with every vertex (the paper's wording),
+            which lets a look-alike vertex in another room, tens of metres
+            away, keep a room from getting any vertex of its own.
+        claim_margin: criterion (2) also needs the frame's own one-vs-all SVM
+            to accept it, margin g^j above this (default 0, the SVM's decision
+            boundary): a frame every SVM rejects, labelled only because its
+            margin is the least negative, makes no vertex (None: no such test).
+        interpose_min: the interposition split cuts only MST edges longer than
+            this (default ``t_delta``): the topological map does not resolve
+            anything lying between two vertices closer than its spacing.
     """
 
     t_delta: float = 1.0
@@ -119,6 +134,9 @@ class PlaceGraphParams:
     absorb_reach: float | None = None
     burst_travel: float = 3.0
     temporal: bool = True
+    novelty_reach: float | None = None
+    claim_margin: float | None = 0.0
+    interpose_min: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
@@ -134,6 +152,16 @@ class PlaceGraphParams:
             object.__setattr__(self, "absorb_reach", float(self.t_delta))
         elif self.absorb_reach < 0:
             raise PlaceError(f"place graph: absorb_reach must be >= 0, got {self.absorb_reach}")
+        if self.novelty_reach is None:
+            object.__setattr__(self, "novelty_reach", float(self.assoc_radius))
+        elif not self.novelty_reach > 0:
+            raise PlaceError(f"place graph: novelty_reach must be > 0 (math.inf: every vertex), got {self.novelty_reach}")
+        if self.interpose_min is None:
+            object.__setattr__(self, "interpose_min", float(self.t_delta))
+        elif self.interpose_min < 0:
+            raise PlaceError(f"place graph: interpose_min must be >= 0, got {self.interpose_min}")
+        if self.claim_margin is not None and math.isnan(self.claim_margin):
+            object.__setattr__(self, "claim_margin", None)
 
 
 @dataclass(frozen=True)
@@ -261,6 +289,7 @@ class PlaceGraphBuilder:
         self.associations: list[int] = []  # LSTM vertex of each processed frame (-1: none yet)
         self.frame_labels: list[str] = []  # voted label of each processed frame
         self.odometer: list[float] = []  # metres driven up to each processed frame
+        self.frame_xy: list[tuple[float, float]] = []  # where the robot was at each processed frame
 
     # ------------------------------------------------------------------ input
 
@@ -342,7 +371,17 @@ class PlaceGraphBuilder:
             d2 = np.einsum("ij,ij->i", diff, diff)
         # Criterion (2): a majority (more than half of the window) endorses the frame's own label.
         endorsed = own == voted and 2 * votes[voted] > len(window)
-        new_vertex = (n == 0 or d2.min() > p.t_lstm**2) and endorsed
+        if p.claim_margin is not None and not m[own] > p.claim_margin:
+            endorsed = False
+        # Criterion (1): the frame is new when no vertex that describes where the robot is (within
+        # novelty_reach) has a histogram within T_LSTM of it.  A look-alike vertex tens of metres away
+        # (another room, maybe of another label) does not describe this area.
+        known = False
+        if n:
+            r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
+            here = r2 <= p.novelty_reach**2
+            known = bool(here.any()) and float(d2[here].min()) <= p.t_lstm**2
+        new_vertex = not known and endorsed
         if new_vertex:
             v = self._append_vertex(x, y, h, label, t)
         elif n:
@@ -368,6 +407,7 @@ class PlaceGraphBuilder:
         self.associations.append(v)
         self.frame_labels.append(label)
         self.odometer.append(odo)
+        self.frame_xy.append((x, y))
         self._last_xy = (x, y)
         self._frames_done += 1
         while self._buffer and self._buffer[0][0] < self._frames_done - half:
@@ -414,7 +454,7 @@ class PlaceGraphBuilder:
 
     def ang(self) -> "AugmentedNavigationGraph":
         """The augmented navigation graph of the trajectory so far (frames still in the window wait)."""
-        return AugmentedNavigationGraph.build(self.vertices, self.histograms, self.tam, self.params, self.associations, self.odometer, self.frame_labels)
+        return AugmentedNavigationGraph.build(self.vertices, self.histograms, self.tam, self.params, self.associations, self.odometer, self.frame_labels, self.frame_xy)
 
     # ------------------------------------------------------------------ persistence
 
@@ -428,7 +468,8 @@ class PlaceGraphBuilder:
             tmp,
             format=np.asarray(_STATE_FORMAT),
             classes=np.asarray(self.classes, dtype=str),
-            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal)]),
+            params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal),
+                               self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min]),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
             lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
@@ -439,6 +480,7 @@ class PlaceGraphBuilder:
             associations=np.asarray(self.associations, np.int64),
             frame_labels=np.asarray([self.classes.index(lab) for lab in self.frame_labels], np.int64),
             odometer=np.asarray(self.odometer, float),
+            frame_xy=np.asarray(self.frame_xy, float).reshape(-1, 2),
             last_xy=np.asarray(self._last_xy if self._last_xy is not None else (np.nan, np.nan), float),
         )
         tmp.replace(path)
@@ -464,7 +506,11 @@ class PlaceGraphBuilder:
                 reach = values[6] if len(values) > 6 else None  # files written before absorb_reach
                 burst = values[7] if len(values) > 7 else PlaceGraphParams.burst_travel
                 temporal = bool(values[8]) if len(values) > 8 else PlaceGraphParams.temporal
-                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal))
+                # Files written before these three get their defaults.
+                novelty = values[9] if len(values) > 9 else None
+                claim = values[10] if len(values) > 10 else PlaceGraphParams.claim_margin
+                interpose = values[11] if len(values) > 11 else None
+                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal, novelty, claim, interpose))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))
@@ -492,6 +538,10 @@ class PlaceGraphBuilder:
                     b.odometer = [0.0] * len(b.associations)
                     b._last_xy = (float(xy[-1, 0]), float(xy[-1, 1])) if len(xy) else None
                 b._last_vertex_odo = b.odometer[done[-1]] if len(done) else 0.0
+                if "frame_xy" in z and len(z["frame_xy"]) == len(b.associations):
+                    b.frame_xy = [(float(x), float(y)) for x, y in z["frame_xy"]]
+                else:  # written before the frame poses: absorption by vertices alone
+                    b.frame_xy = []
         except (OSError, ValueError, KeyError, IndexError) as exc:
             raise PlaceError(f"{path}: unreadable place graph ({exc})") from None
         return b
@@ -537,7 +587,7 @@ class AugmentedNavigationGraph:
     @classmethod
     def build(cls, vertices: Sequence[LstmVertex], histograms: np.ndarray, tam: np.ndarray, params: PlaceGraphParams,
               associations: Sequence[int] | None = None, odometer: Sequence[float] | None = None,
-              frame_labels: Sequence[str] | None = None) -> "AugmentedNavigationGraph":
+              frame_labels: Sequence[str] | None = None, frame_xy: Sequence[Sequence[float]] | None = None) -> "AugmentedNavigationGraph":
         """Group the LSTM by label, split each group into places, weigh edges by eq. (4).
 
         1. Each label group's Euclidean MST is cut at every edge longer than
@@ -548,7 +598,8 @@ class AugmentedNavigationGraph:
            and ``odometer``) and patches within ``absorb_reach`` of a linked
            place join the places around them.
         3. A place whose two sides are joined only spatially, never
-           temporally, with another place's vertex between them, is split.
+           temporally, with another place's vertex between them, is split
+           (MST edges longer than ``interpose_min`` only).
 
         Args:
             vertices, histograms, tam: the LSTM and TAM.
@@ -556,6 +607,8 @@ class AugmentedNavigationGraph:
             associations: the LSTM vertex of each frame (-1: none), in time order.
             odometer: metres driven up to each frame.
             frame_labels: the voted label of each frame.
+            frame_xy: where the robot was at each frame (absorption measures a
+                place by where its frames were seen, not only its vertices).
         """
         n = len(vertices)
         if tam.shape != (n, n):
@@ -579,8 +632,16 @@ class AugmentedNavigationGraph:
                 parts.append((lab, sorted(int(ii[k]) for k in comp)))
         if associations is not None and odometer is not None and params.burst_travel > 0:
             parts = _merge_bursts(parts, xy, np.asarray(associations, np.int64), np.asarray(odometer, float), params.burst_travel)
-        parts = _absorb(parts, xy, tam, params.absorb_reach)
-        labelled = _split_interposed(parts, xy, links) if params.temporal else parts
+        seen_at = None
+        if frame_xy is not None and associations is not None and len(frame_xy) == len(associations):
+            assoc_a = np.asarray(associations, np.int64)
+            fxy = np.asarray(frame_xy, float).reshape(-1, 2)
+            if frame_labels is not None and len(frame_labels) == len(assoc_a):
+                same = np.asarray([a >= 0 and labels[a] == fl for a, fl in zip(assoc_a.tolist(), frame_labels)], bool)
+                assoc_a = np.where(same, assoc_a, -1)
+            seen_at = (assoc_a, fxy)
+        parts = _absorb(parts, xy, tam, params.absorb_reach, seen_at)
+        labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal else parts
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
@@ -788,11 +849,16 @@ def _outlier_fence(lengths: np.ndarray, k: float, floor: float) -> float:
     return float(max(q3 + k * (q3 - q1), floor))
 
 
-def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray, reach: float) -> list[tuple[str, list[int]]]:
+def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray, reach: float, seen_at=None) -> list[tuple[str, list[int]]]:
     """Merge each place that lies within ``reach`` of a TAM-linked place into it.
 
     A place P is absorbed by a place Q it has a transition with (either way)
-    when every vertex of P is within ``reach`` of some vertex of Q.  Smallest
+    when every vertex of P, and every pose at which a frame voted with P's
+    label was associated with one of them (``seen_at`` = (association,
+    frame xy) per frame, when known), is within ``reach`` of some vertex of
+    Q: where the robot saw P, not only where P's vertices happen to be
+    made (a small room whose frames resemble each other gets vertices only at
+    its door).  Smallest
     places are examined first, one merge at a time, until none is left; P
     joins the Q it lies closest to, and the merged place has Q's label.
     Parts are (label, vertices); vertices stay ascending.
@@ -811,11 +877,14 @@ def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray,
         merged = False
         for i in sorted(range(n), key=lambda k: (len(parts[k]), parts[k][0])):
             best, far = -1, reach
+            pts = xy[parts[i]]
+            if seen_at is not None:
+                pts = np.vstack([pts, seen_at[1][np.isin(seen_at[0], parts[i])]])
             for j in np.flatnonzero(linked[i]).tolist():
                 if j == i:
                     continue
                 q = xy[parts[j]]
-                d = max(float(np.hypot(*(q - xy[v]).T).min()) for v in parts[i])
+                d = float(np.sqrt(((pts[:, None, :] - q[None, :, :]) ** 2).sum(-1)).min(1).max())
                 if d <= far:
                     best, far = j, d
             if best >= 0:
@@ -895,14 +964,16 @@ def _merge_bursts(parts: list[tuple[str, list[int]]], xy: np.ndarray, assoc: np.
     return parts
 
 
-def _split_interposed(parts: list[tuple[str, list[int]]], xy: np.ndarray, linked: np.ndarray) -> list[tuple[str, list[int]]]:
+def _split_interposed(parts: list[tuple[str, list[int]]], xy: np.ndarray, linked: np.ndarray, shortest: float = 0.0) -> list[tuple[str, list[int]]]:
     """Split a place where the robot only ever went from one side to the other through another place.
 
     Within a place, vertices are temporally connected when a chain of
     transitions inside the place joins them.  An edge of the place's MST
     whose two ends are not temporally connected is cut when a vertex of
     another place lies in its lune (closer to both ends than they are to
-    each other): that place is between them.
+    each other): that place is between them.  Only edges longer than
+    ``shortest`` (T_delta) are cut: nothing the topological map resolves
+    lies between two vertices closer than its spacing.
     """
     out: list[tuple[str, list[int]]] = []
     owner = np.full(len(xy), -1, np.int64)
@@ -922,7 +993,7 @@ def _split_interposed(parts: list[tuple[str, list[int]]], xy: np.ndarray, linked
         keep = np.ones(len(a), bool)
         other = np.flatnonzero(owner != k)
         if len(other):
-            for e in np.flatnonzero(tid[a] != tid[b]).tolist():
+            for e in np.flatnonzero((tid[a] != tid[b]) & (w > shortest)).tolist():
                 da = np.hypot(*(xy[other] - xy[ii[a[e]]]).T)
                 db = np.hypot(*(xy[other] - xy[ii[b[e]]]).T)
                 keep[e] = not bool(np.any(np.maximum(da, db) < w[e]))

@@ -102,9 +102,34 @@ def test_window_vote_keeps_a_single_mislabelled_frame_out_of_the_lstm():
 def test_frame_close_to_a_stored_histogram_adds_no_vertex():
     b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
     b.add((0, 0, 0), np.array([1.0, 0.0]), np.array([1.0, -1.0]))
-    b.add((5, 0, 0), np.array([0.9, 0.1]), np.array([1.0, -1.0]))
-    b.add((9, 0, 0), np.array([0.0, 1.0]), np.array([1.0, -1.0]))
+    b.add((1.5, 0, 0), np.array([0.9, 0.1]), np.array([1.0, -1.0]))
+    b.add((2, 0, 0), np.array([0.0, 1.0]), np.array([1.0, -1.0]))
     assert [v.frame for v in b.vertices] == [0, 2]
+
+
+def test_a_look_alike_vertex_beyond_novelty_reach_does_not_stop_a_new_vertex():
+    # A kitchen frame that looks like an office vertex 20 m away is still new where the robot is:
+    # the far vertex does not describe this area (office_a: the kitchen got no vertex of its own).
+    b = PlaceGraphBuilder(["kitchen", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    b.add((0, 0, 0), np.array([1.0, 0.0]), np.array([-1.0, 1.0]))
+    b.add((20, 0, 0), np.array([0.9, 0.1]), np.array([1.0, -1.0]))
+    assert [(v.frame, v.label) for v in b.vertices] == [(0, "office"), (1, "kitchen")]
+    paper = PlaceGraphBuilder(["kitchen", "office"], PlaceGraphParams(window=1, t_lstm=0.5, novelty_reach=math.inf))
+    paper.add((0, 0, 0), np.array([1.0, 0.0]), np.array([-1.0, 1.0]))
+    paper.add((20, 0, 0), np.array([0.9, 0.1]), np.array([1.0, -1.0]))
+    assert [v.frame for v in paper.vertices] == [0]
+
+
+def test_a_frame_no_svm_claims_makes_no_vertex():
+    # Every one-vs-all margin negative: the largest picks a label, but no SVM accepts the frame.
+    b = PlaceGraphBuilder(["kitchen", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    b.add((0, 0, 0), np.array([1.0, 0.0]), np.array([-1.0, 1.0]))
+    b.add((0.5, 0, 0), np.array([0.0, 1.0]), np.array([-0.2, -0.6]))
+    assert [v.label for v in b.vertices] == ["office"]
+    loose = PlaceGraphBuilder(["kitchen", "office"], PlaceGraphParams(window=1, t_lstm=0.5, claim_margin=None))
+    loose.add((0, 0, 0), np.array([1.0, 0.0]), np.array([-1.0, 1.0]))
+    loose.add((0.5, 0, 0), np.array([0.0, 1.0]), np.array([-0.2, -0.6]))
+    assert [v.label for v in loose.vertices] == ["office", "kitchen"]
 
 
 def test_tam_counts_one_transition_per_associated_frame_after_a_short_drive(built):
@@ -357,7 +382,40 @@ def test_a_frame_entering_a_room_does_not_jump_to_a_same_label_vertex_across_the
 
 def test_a_transition_is_counted_across_frames_at_no_vertex_after_a_short_drive():
     # A corridor vertex, 2.6 m of frames that vote office with no office vertex near, then an office vertex.
-    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5))
+    # (novelty_reach = inf: the office-voted frame 2.6 m on looks like the corridor vertex and is no vertex.)
+    b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5, novelty_reach=math.inf))
     _feed(b, [((0.0, 0.0, 0.0), 0, "corridor"), ((2.6, 0.0, 0.0), 0, "office"), ((3.0, 0.0, 0.0), 2, "office")])
     assert b.associations == [0, -1, 1]
     assert b.tam[0, 1] == 1
+
+
+def test_a_dead_end_room_is_not_absorbed_by_misrecognised_vertices_at_its_door():
+    # office_a seed 2: kitchen vertices, then office vertices deep in a small office, then
+    # kitchen-voted frames leaving it (facing the door) that make kitchen vertices inside the office,
+    # within T_delta of the office's vertices.  The robot drove 1.5 m with office-voted frames beyond
+    # them: the office is a room, not a patch.
+    verts = [LstmVertex(0, 0.0, 0.0, "kitchen", 0), LstmVertex(1, 2.0, 0.0, "office", 3), LstmVertex(2, 2.3, 0.5, "office", 5),
+             LstmVertex(3, 1.5, 0.3, "kitchen", 9)]
+    assoc = [0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3, 0]
+    frame_xy = [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (2.0, 0.0), (2.6, 0.0), (3.0, 0.5), (3.2, 0.8), (2.6, 0.6), (2.1, 0.5), (1.5, 0.3), (1.0, 0.2), (0.3, 0.0)]
+    labels = [verts[v].label for v in assoc]
+    odo = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(np.asarray(frame_xy), axis=0).T))])
+    tam = _chain_tam(4, assoc)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(4), tam, PlaceGraphParams(), assoc, odo, labels, frame_xy)
+    assert [(p.name, p.vertices) for p in ang.places] == [("kitchen1", (0, 3)), ("office1", (1, 2))]
+    # Without the frames' poses only the vertices count, and the office lies within T_delta of vertex 3.
+    merged = AugmentedNavigationGraph.build(verts, np.eye(4), tam, PlaceGraphParams(), assoc, odo, labels)
+    assert [p.name for p in merged.places] == ["kitchen1"]
+
+
+def test_no_interposition_split_below_the_topological_map_resolution():
+    # Two bathroom vertices 0.2 m apart at a door, visited at different times, with a corridor
+    # vertex between them: nothing can lie between two points closer than T_delta.
+    verts = [LstmVertex(0, 0.0, 0.0, "bathroom", 0), LstmVertex(1, -1.0, 0.5, "bathroom", 1), LstmVertex(2, 0.1, -0.1, "corridor", 2),
+             LstmVertex(3, 0.2, 0.0, "bathroom", 3)]
+    tam = np.zeros((4, 4))
+    tam[0, 1] = tam[1, 2] = tam[2, 3] = 1.0
+    ang = AugmentedNavigationGraph.build(verts, np.eye(4), tam, PlaceGraphParams(absorb_reach=0))
+    assert [(p.name, p.vertices) for p in ang.places] == [("bathroom1", (0, 1, 3)), ("corridor1", (2,))]
+    split = AugmentedNavigationGraph.build(verts, np.eye(4), tam, PlaceGraphParams(absorb_reach=0, interpose_min=0))
+    assert len([p for p in split.places if p.label == "bathroom"]) == 2
