@@ -7,11 +7,13 @@ import json
 import sys
 from pathlib import Path
 
-from grammars.frames import ParseError
-from grammars.parser import Context, parse
 from kb.errors import SemmapError
 
-__all__ = ["register", "cmd_parse", "cmd_run", "read_script"]
+__all__ = ["register", "cmd_parse", "cmd_run", "read_script", "CONTEXTS"]
+
+CONTEXTS = ("motion", "confirmation", "categorization")
+"""The values of :class:`grammars.parser.Context`, for ``--context``: written out so that
+building the parser does not load the grammars (a test keeps the two equal)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -21,7 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("parse", help="frames of a command (no world needed)")
     p.add_argument("text", nargs="?", help="the command, e.g. 'go to the phd room'")
     p.add_argument("--file", metavar="F", help="parse every line of F (one JSON object a line with --json)")
-    p.add_argument("--context", choices=[c.value for c in Context],
+    p.add_argument("--context", choices=CONTEXTS,
                    help="the grammar set to try first (default: every set)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--strict", action="store_true",
@@ -55,6 +57,9 @@ def frames_json(frames: list) -> dict:
 
 
 def cmd_parse(args: argparse.Namespace) -> int:
+    from grammars.frames import ParseError
+    from grammars.parser import parse
+
     if (args.text is None) == (args.file is None):
         raise ParseError("give either TEXT or --file F")
     if args.text is not None:
@@ -86,6 +91,8 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 def read_script(path: Path) -> list[str]:
     """The utterances of a command script: comments and blank lines dropped."""
+    from grammars.frames import ParseError
+
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -18,21 +18,17 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Iterable
+from typing import TYPE_CHECKING, Iterable
 
-import cv2
-import numpy as np
-
-from mapping.build import SemanticMap, Update, build_world_map, terminal_progress
-from mapping.cellmap import cell_map_json
+from kb.store import WorldKB
 from kb.terms import Var, term
-from mapping.facts import apply_update, store_world_map
-from mapping.occupancy import MapError, load_map, save_map
-from mapping.planning import plan_route
-from mapping.render import render
-from mapping.tags import dump_tags, load_tags
-from mapping.topology import write_graphml
 from semmap.cli_common import add_world_option, open_world, world_path
+
+if TYPE_CHECKING:
+    from mapping.build import SemanticMap, Update
+
+# The mapping part (cv2, numpy, scipy, networkx) is imported by the functions that use
+# it, not here: `semmap query` and `semmap --help` build this module's parsers too.
 
 __all__ = ["register", "init_example", "write_world_map", "update_world_map", "load_world_map",
            "EXAMPLES_DIR", "ARTEFACTS"]
@@ -47,6 +43,12 @@ ARTEFACTS = ("map.yaml", "map.pgm", "tags.yaml", "cellmap.json", "topology.graph
 
 def _stage(sm: SemanticMap, tags_text: str, staging: Path) -> None:
     """Write every artefact of ``sm`` into ``staging``."""
+    import cv2
+    import numpy as np
+    from mapping.cellmap import cell_map_json
+    from mapping.occupancy import MapError, save_map
+    from mapping.topology import write_graphml
+
     save_map(sm.map, staging / "map.yaml", image_name="map.pgm")
     (staging / "tags.yaml").write_text(tags_text, encoding="utf-8")
     (staging / "cellmap.json").write_text(cell_map_json(sm.cells, sm.map), encoding="utf-8")
@@ -85,6 +87,9 @@ def write_world_map(kb, sm: SemanticMap, tags_text: str | None = None) -> int:
     Returns:
         The number of facts asserted.
     """
+    from mapping.facts import store_world_map
+    from mapping.tags import dump_tags
+
     world = Path(kb.path)
     staging = Path(tempfile.mkdtemp(prefix=".build-", dir=str(world)))
     try:
@@ -124,6 +129,9 @@ def _type_areas(kb, world: Path, sm: SemanticMap) -> int:
 def update_world_map(kb, update: Update) -> None:
     """Apply an incremental update (:func:`mapping.build.add_object` / ``add_area``) to an
     open world: its facts in one transaction, then ``tags.yaml`` and the derived files."""
+    from mapping.facts import apply_update
+    from mapping.tags import dump_tags
+
     world = Path(kb.path)
     staging = Path(tempfile.mkdtemp(prefix=".update-", dir=str(world)))
     try:
@@ -140,6 +148,10 @@ def load_world_map(world: Path, known_types=None, progress=None) -> SemanticMap:
     Raises:
         MapError: the world has not been built (no map or tags in it).
     """
+    from mapping.build import build_world_map
+    from mapping.occupancy import MapError, load_map
+    from mapping.tags import load_tags
+
     for name in ("map.yaml", "tags.yaml"):
         if not (world / name).is_file():
             raise MapError(f"{world} has no {name}: build it first with "
@@ -166,6 +178,10 @@ def _known_types(world: Path):
 
 
 def cmd_build(args: argparse.Namespace) -> int:
+    from mapping.build import build_world_map, terminal_progress
+    from mapping.occupancy import load_map
+    from mapping.tags import load_tags
+
     world = world_path(args)
     known = _known_types(world) if world.is_dir() else None
     m = load_map(args.map)
@@ -192,6 +208,11 @@ def _target(text: str):
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    from mapping.build import terminal_progress
+    from mapping.occupancy import MapError
+    from mapping.planning import plan_route
+    from mapping.render import render
+
     world = world_path(args)
     if not world.is_dir():
         raise MapError(f"no world at {world}: create one with `semmap init -w {world}`")
@@ -214,12 +235,15 @@ def init_example(world_path: str | os.PathLike, name: str) -> None:
     Raises:
         MapError: an unknown example.
     """
+    from mapping.build import build_world_map
+    from mapping.occupancy import MapError, load_map
+    from mapping.tags import load_tags
+
     src = EXAMPLES_DIR / name
     if not (src / "tags.yaml").is_file():
         known = sorted(p.name for p in EXAMPLES_DIR.iterdir() if (p / "tags.yaml").is_file()) \
             if EXAMPLES_DIR.is_dir() else []
         raise MapError(f"unknown example {name!r} (known: {', '.join(known) or 'none installed'})")
-    from kb.store import WorldKB
 
     world = Path(world_path)
     with WorldKB.open(world, create=True) as kb:

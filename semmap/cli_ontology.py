@@ -11,27 +11,27 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from kb.terms import to_text
-from ontology.bridge import (
-    commit_edit,
-    domain_in_sync,
-    explain,
-    explain_all,
-    instance_classes,
-    resolution_json,
-    resolution_value,
-    sync_domain,
-)
-from ontology.errors import OntologyError
-from ontology.reasoner import check_consistency
-from ontology.semweb import FORMATS, export_graph, format_term, run_sparql, world_graph
-from ontology.taxonomy import ROOT, SourceKind, Taxonomy, load_taxonomy, load_world_taxonomy
-from ontology.vocabulary import PropertyKey
 from semmap.cli_common import add_world_option, open_world, print_json, world_path
 
-__all__ = ["register"]
+if TYPE_CHECKING:
+    from ontology.taxonomy import Taxonomy
+
+# The ontology part (owlready2, rdflib) is imported by the commands that use it, not
+# here: `semmap query` and `semmap --help` build this module's parsers too.
+
+__all__ = ["register", "PROPERTY_KEYS", "EXPORT_FORMATS"]
+
+PROPERTY_KEYS = ("canBeOpened", "isPassage", "movable", "graspable", "color", "size", "typicalLocation")
+"""The values of :class:`ontology.vocabulary.PropertyKey`, for the help of ``set``."""
+
+EXPORT_FORMATS = ("nt", "ttl", "xml")
+"""The keys of :data:`ontology.semweb.FORMATS`, sorted, for ``export --format``.
+
+Both are written out so that building the parser does not load the ontology part
+(a test keeps them equal to what they mirror)."""
 
 
 # ---------------------------------------------------------------- helpers
@@ -42,6 +42,9 @@ def _taxonomy(args: argparse.Namespace, *, for_edit: bool) -> Taxonomy:
     For an edit, a world without its own ``domain.owl`` gets the packaged taxonomy
     with the world's file as its path: the copy is written only when the edit is saved.
     """
+    from ontology.errors import OntologyError
+    from ontology.taxonomy import load_taxonomy, load_world_taxonomy
+
     path = world_path(args)
     if not path.is_dir():
         raise OntologyError(f"no world at {path}: create one with `semmap init -w {path}` (or pass -w DIR)")
@@ -63,6 +66,8 @@ def _value_text(value: Any) -> str:
 
 
 def _source_text(r: Any) -> str:
+    from ontology.taxonomy import SourceKind
+
     if r.kind is SourceKind.INSTANCE:
         return "own"
     return "own" if r.distance == 0 and r.source else f"from {r.source}"
@@ -70,6 +75,8 @@ def _source_text(r: Any) -> str:
 
 def _edit(args: argparse.Namespace, apply: Any, touched: list[str], message: str) -> int:
     """Open the world, apply the edit in memory (raises before any write), save + sync."""
+    from ontology.bridge import commit_edit, domain_in_sync, sync_domain
+
     with open_world(args) as kb:
         tax = _taxonomy(args, for_edit=True)
         in_sync = domain_in_sync(kb, tax)
@@ -94,6 +101,8 @@ def _world_if_any(args: argparse.Namespace) -> Any:
 # ---------------------------------------------------------------- reading
 
 def cmd_classes(args: argparse.Namespace) -> int:
+    from ontology.taxonomy import ROOT
+
     tax = _taxonomy(args, for_edit=False)
     top = [args.under] if args.under else tax.roots()
     if args.under:
@@ -121,6 +130,9 @@ def cmd_classes(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    from ontology.bridge import explain_all, resolution_json, resolution_value
+    from ontology.taxonomy import ROOT
+
     tax = _taxonomy(args, for_edit=False)
     cls = args.cls
     parents = list(tax.parents(cls)) or [ROOT]
@@ -150,6 +162,8 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_props(args: argparse.Namespace) -> int:
+    from ontology.bridge import explain_all, resolution_json, resolution_value
+
     tax = _taxonomy(args, for_edit=False)
     kb = _world_if_any(args)
     try:
@@ -166,6 +180,10 @@ def cmd_props(args: argparse.Namespace) -> int:
 
 
 def cmd_why(args: argparse.Namespace) -> int:
+    from ontology.bridge import explain, instance_classes, resolution_json, resolution_value
+    from ontology.taxonomy import SourceKind
+    from ontology.vocabulary import PropertyKey
+
     tax = _taxonomy(args, for_edit=False)
     kb = _world_if_any(args)
     try:
@@ -218,6 +236,8 @@ def cmd_resolve(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from ontology.reasoner import check_consistency
+
     tax = _taxonomy(args, for_edit=False)
     result = check_consistency(tax)
     if args.json:
@@ -263,6 +283,9 @@ def cmd_unset(args: argparse.Namespace) -> int:
 
 
 def cmd_sync(args: argparse.Namespace) -> int:
+    from ontology.bridge import domain_in_sync, sync_domain
+    from ontology.taxonomy import load_world_taxonomy
+
     with open_world(args) as kb:
         tax = load_world_taxonomy(world_path(args))
         if domain_in_sync(kb, tax):
@@ -276,6 +299,8 @@ def cmd_sync(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------- semantic web
 
 def _graph(args: argparse.Namespace) -> Any:
+    from ontology.semweb import world_graph
+
     tax = _taxonomy(args, for_edit=False)
     kb = open_world(args, readonly=True)
     try:
@@ -285,6 +310,9 @@ def _graph(args: argparse.Namespace) -> Any:
 
 
 def cmd_sparql(args: argparse.Namespace) -> int:
+    from ontology.errors import OntologyError
+    from ontology.semweb import format_term, run_sparql
+
     query = args.query
     if query.startswith("@"):
         try:
@@ -317,6 +345,9 @@ def cmd_sparql(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
+    from ontology.errors import OntologyError
+    from ontology.semweb import FORMATS, export_graph
+
     fmt = args.format
     if fmt is None:
         fmt = Path(args.file).suffix.lstrip(".").lower()
@@ -373,7 +404,7 @@ def register(subparsers: Any) -> None:
     q.add_argument("--parent", action="append", required=True, metavar="P", help="a new parent (repeatable)")
     q = add("set", cmd_set, "set a class property")
     q.add_argument("cls", metavar="C")
-    q.add_argument("key", metavar="KEY", help=", ".join(k.value for k in PropertyKey))
+    q.add_argument("key", metavar="KEY", help=", ".join(PROPERTY_KEYS))
     q.add_argument("value", metavar="VALUE", help="true/false, a word, W,D,H metres, or Class1,Class2")
     q = add("unset", cmd_unset, "remove a class property (inheritance applies again)")
     q.add_argument("cls", metavar="C")
@@ -396,6 +427,6 @@ def register(subparsers: Any) -> None:
 
     p = subparsers.add_parser("export", help="write the taxonomy and the world's facts as RDF")
     add_world_option(p)
-    p.add_argument("--format", choices=sorted(FORMATS), default=None, help="ttl, xml (RDF/XML) or nt")
+    p.add_argument("--format", choices=EXPORT_FORMATS, default=None, help="ttl, xml (RDF/XML) or nt")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_export)

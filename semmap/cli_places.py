@@ -22,32 +22,38 @@ import argparse
 import sys
 import time
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from kb.terms import Var, term
-from mapping.placefacts import store_places
-from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
-from mapping.placerender import render_places, save_places_picture
-from perception.places import PlaceError, PlaceModel, SiftExtractor, VocabularyMethod
-from perception.placesynth import (
-    DEFAULT_CATEGORIES,
-    FloorPlan,
-    SceneRenderer,
-    floor_plan_from_images,
-    floor_plan_from_rooms,
-    plan_tour,
-    read_trajectory,
-    write_trajectory,
-)
 from semmap.cli_common import add_world_option, open_world, print_json, world_path
 
-__all__ = ["register", "cmd_build", "cmd_route", "area_categories", "MODEL_FILE", "GRAPH_FILE", "MAP_FILE", "PICTURE_FILE"]
+if TYPE_CHECKING:
+    import numpy as np
+
+    from perception.places import PlaceModel
+    from perception.placesynth import FloorPlan
+
+# The places part (cv2, numpy, scipy, scikit-learn) is imported by the commands that use
+# it, not here: `semmap query` and `semmap --help` build this module's parsers too.
+
+__all__ = ["register", "cmd_build", "cmd_route", "area_categories", "MODEL_FILE", "GRAPH_FILE", "MAP_FILE",
+           "PICTURE_FILE", "METHODS", "GRAPH_DEFAULTS"]
 
 MODEL_FILE = "places_model.npz"
 GRAPH_FILE = "places_graph.npz"
 MAP_FILE = "places_map.npz"
 PICTURE_FILE = "places.png"
+
+METHODS = ("neural-gas", "kmeans")
+"""The values of :class:`perception.places.VocabularyMethod`, for ``--method``; the first
+is the default."""
+
+GRAPH_DEFAULTS = {"t_delta": 1.0, "t_lstm": 0.15, "window": 9, "burst_travel": 3.0}
+"""The defaults of the :class:`mapping.placegraph.PlaceGraphParams` fields that ``places
+build`` takes as options.
+
+Both are written out so that building the parser does not load the places part (a test
+keeps them equal to what they mirror)."""
 
 
 def register(subparsers) -> None:
@@ -69,13 +75,13 @@ def register(subparsers) -> None:
     b.add_argument("--seed", type=int, default=0, help="with --generate: random seed (default 0)")
     b.add_argument("--train", metavar="TRAJECTORY", help="a labelled trajectory (label column) to train the recogniser on")
     b.add_argument("--words", type=int, default=100, metavar="N", help="vocabulary size N_Q (default 100)")
-    b.add_argument("--method", choices=[m.value for m in VocabularyMethod], default=VocabularyMethod.NEURAL_GAS.value, help="vocabulary learning (default neural-gas, as paper 001)")
+    b.add_argument("--method", choices=METHODS, default=METHODS[0], help="vocabulary learning (default neural-gas, as paper 001)")
     b.add_argument("--C", type=float, default=100.0, dest="svm_c", help="SVM penalty (default 100, as paper 001)")
-    b.add_argument("--t-lstm", type=float, default=PlaceGraphParams.t_lstm, metavar="D", help=f"LSTM histogram threshold (default {PlaceGraphParams.t_lstm})")
-    b.add_argument("--window", type=int, default=PlaceGraphParams.window, metavar="W", help=f"label vote window, odd (default {PlaceGraphParams.window})")
-    b.add_argument("--t-delta", type=float, default=PlaceGraphParams.t_delta, metavar="M", help="topological map spacing (default 1 m)")
-    b.add_argument("--burst-travel", type=float, default=PlaceGraphParams.burst_travel, metavar="M",
-                   help=f"a place crossed once in passing in under M metres is a misrecognition burst (default {PlaceGraphParams.burst_travel:g}; 0: off)")
+    b.add_argument("--t-lstm", type=float, default=GRAPH_DEFAULTS["t_lstm"], metavar="D", help=f"LSTM histogram threshold (default {GRAPH_DEFAULTS['t_lstm']})")
+    b.add_argument("--window", type=int, default=GRAPH_DEFAULTS["window"], metavar="W", help=f"label vote window, odd (default {GRAPH_DEFAULTS['window']})")
+    b.add_argument("--t-delta", type=float, default=GRAPH_DEFAULTS["t_delta"], metavar="M", help="topological map spacing (default 1 m)")
+    b.add_argument("--burst-travel", type=float, default=GRAPH_DEFAULTS["burst_travel"], metavar="M",
+                   help=f"a place crossed once in passing in under M metres is a misrecognition burst (default {GRAPH_DEFAULTS['burst_travel']:g}; 0: off)")
     b.set_defaults(func=cmd_build)
 
     r = sub.add_parser("route", help="the go-to plan between two places")
@@ -97,6 +103,8 @@ def _world_again(parser: argparse.ArgumentParser) -> None:
 
 
 def _size(text: str) -> tuple[int, int]:
+    from perception.places import PlaceError
+
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
@@ -125,6 +133,9 @@ def area_categories(kb, areas: list[str], categories: list[str]) -> dict[str, st
 
 
 def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
+    from perception.places import PlaceError
+    from perception.placesynth import DEFAULT_CATEGORIES, floor_plan_from_images, floor_plan_from_rooms
+
     cats = [c.strip() for c in args.categories.split(",") if c.strip()] if args.categories else list(DEFAULT_CATEGORIES)
     if args.map:
         if not args.rooms:
@@ -141,6 +152,9 @@ def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
 
 
 def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> FloorPlan:
+    from perception.places import PlaceError
+    from perception.placesynth import SceneRenderer, plan_tour, write_trajectory
+
     if out.exists() and any(out.iterdir()):
         raise PlaceError(f"{out} already exists and is not empty: --generate writes a new trajectory there")
     size = _size(args.size)
@@ -155,6 +169,9 @@ def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> Floo
 
 
 def _train(traj_path: str | Path, args: argparse.Namespace) -> PlaceModel:
+    from perception.places import PlaceError, PlaceModel, SiftExtractor, VocabularyMethod
+    from perception.placesynth import read_trajectory
+
     traj = read_trajectory(traj_path)
     if traj.labels is None:
         raise PlaceError(f"{traj.folder / 'trajectory.csv'}: a training trajectory needs a label column (the true place category of each frame)")
@@ -165,6 +182,13 @@ def _train(traj_path: str | Path, args: argparse.Namespace) -> PlaceModel:
 
 def cmd_build(args: argparse.Namespace) -> int:
     """``semmap places build``: see the module docstring."""
+    import numpy as np
+    from mapping.placefacts import store_places
+    from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
+    from mapping.placerender import render_places, save_places_picture
+    from perception.places import PlaceError, PlaceModel
+    from perception.placesynth import read_trajectory
+
     world = world_path(args)
     kb = open_world(args)
     try:
@@ -226,6 +250,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def _background(plan: FloorPlan | None, world: Path, poses: np.ndarray) -> tuple[np.ndarray, float, tuple[float, float]]:
+    import numpy as np
+
     if plan is not None:
         return plan.free, plan.resolution, plan.origin
     if (world / "map.yaml").is_file():
@@ -246,6 +272,9 @@ def _background(plan: FloorPlan | None, world: Path, poses: np.ndarray) -> tuple
 
 def cmd_route(args: argparse.Namespace) -> int:
     """``semmap places route FROM TO``: the places to pass and the LSTM vertices to drive through."""
+    from mapping.placegraph import PlaceGraphBuilder
+    from mapping.placerender import render_places, save_places_picture
+
     world = world_path(args)
     open_world(args, readonly=True).close()  # a missing world is the usual one-line error
     builder = PlaceGraphBuilder.load(world / GRAPH_FILE)
@@ -264,6 +293,9 @@ def cmd_route(args: argparse.Namespace) -> int:
 
 
 def _load_background(world: Path) -> tuple[np.ndarray, float, tuple[float, float]]:
+    import numpy as np
+    from perception.places import PlaceError
+
     path = world / MAP_FILE
     if not path.is_file():
         raise PlaceError(f"{path}: missing; run `semmap places build` again")

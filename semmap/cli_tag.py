@@ -18,20 +18,27 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from kb.terms import Var, term
 from semmap.cli_common import add_world_option, open_world, print_json, warn, world_path
 
-from perception.camera import (CameraIntrinsics, CameraMount, KINECT_V1, PerceptionError, load_depth,
-                               load_rgb, parse_pose)
-from perception.dot import BackgroundModel, DotConfig, DotDetector, DotResult
-from perception.pose import ObjectPose, estimate_pose
-from perception.segment import segment_surface
-from perception.signature import InstanceSignature, category_phrase, unique_name
+if TYPE_CHECKING:
+    from perception.camera import CameraIntrinsics, CameraMount
+    from perception.dot import DotResult
+    from perception.pose import ObjectPose
+    from perception.signature import InstanceSignature
+
+# The perception part (cv2, numpy) is imported by the functions that use it, not here:
+# `semmap query` and `semmap --help` build this module's parser too.
 
 __all__ = ["register", "cmd_tag", "categorization_of", "build_signature", "add_signature_to_world",
-           "name_taken", "area_at"]
+           "name_taken", "area_at", "CAMERA_HEIGHT"]
+
+CAMERA_HEIGHT = 1.0
+"""The default of ``--camera-height`` (m): :class:`perception.camera.CameraMount`'s ``z``,
+written out so that building the parser does not load the perception part (a test keeps
+the two equal)."""
 
 
 def register(subparsers: Any) -> None:
@@ -50,7 +57,7 @@ def register(subparsers: Any) -> None:
                    help="a colour frame of the same view before the dot appeared (repeat; 3-5 recommended)")
     p.add_argument("--yes", action="store_true", help="add the object without asking")
     p.add_argument("--json", action="store_true", help="print the signature as JSON")
-    p.add_argument("--camera-height", type=float, default=CameraMount().z, metavar="M",
+    p.add_argument("--camera-height", type=float, default=CAMERA_HEIGHT, metavar="M",
                    help="height of the camera above the floor (default %(default)s m)")
     p.add_argument("--camera-tilt", type=float, default=0.0, metavar="RAD",
                    help="camera tilt, positive looking down (default 0 rad)")
@@ -69,6 +76,7 @@ def categorization_of(text: str) -> str:
     """
     from grammars.frames import FrameName
     from grammars.parser import parse
+    from perception.camera import PerceptionError
     frames = parse(text, context="categorization")
     for f in frames:
         if f.name is FrameName.CATEGORIZATION and f.get("CATEGORY"):
@@ -108,6 +116,8 @@ def build_signature(*, cls: str, label: str, pose: ObjectPose, size: tuple[float
                     measured: tuple[float, float], properties: dict, name: str,
                     area: str | None) -> InstanceSignature:
     """The signature of a tagged object; without a class size, the measured one (depth 0.05 m)."""
+    from perception.signature import InstanceSignature
+
     if size is not None:
         return InstanceSignature(name=name, cls=cls, label=label, x=pose.x, y=pose.y, theta=pose.theta,
                                  size=tuple(float(s) for s in size), size_source="class",
@@ -144,6 +154,9 @@ def add_signature_to_world(kb: Any, world: Path, signature: InstanceSignature) -
 
 
 def _detect(args: argparse.Namespace, camera_mount: CameraMount) -> tuple[DotResult, Any, CameraIntrinsics]:
+    from perception.camera import KINECT_V1, PerceptionError, load_depth, load_rgb
+    from perception.dot import BackgroundModel, DotConfig, DotDetector
+
     rgb = load_rgb(args.rgb)
     depth = load_depth(args.depth)
     if rgb.shape[:2] != depth.shape:
@@ -171,6 +184,11 @@ def _detect(args: argparse.Namespace, camera_mount: CameraMount) -> tuple[DotRes
 
 def cmd_tag(args: argparse.Namespace) -> int:
     """The ``tag`` handler (see the module docstring)."""
+    from perception.camera import CameraMount, PerceptionError, parse_pose
+    from perception.pose import estimate_pose
+    from perception.segment import segment_surface
+    from perception.signature import category_phrase, unique_name
+
     robot = parse_pose(args.pose)
     mount = CameraMount(x=args.camera_x, z=args.camera_height, pitch=args.camera_tilt)
     if not args.camera_height > 0:

@@ -14,7 +14,9 @@ import sys
 import threading
 
 from semmap.cli_common import add_world_option, world_path
-from semmap.web import WebError, make_server
+
+# semmap.web (cv2, numpy) is imported by cmd_serve, not here: `semmap query` and
+# `semmap --help` build this module's parser too.
 
 __all__ = ["register", "cmd_serve"]
 
@@ -35,6 +37,8 @@ def _interrupt(signum, frame) -> None:
 
 def cmd_serve(args: argparse.Namespace) -> int:
     """Serve the world until interrupted."""
+    from semmap.web import WebError, make_server
+
     if not args.host.strip():
         raise WebError("--host is empty: give an address such as 127.0.0.1")
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.verbose else None

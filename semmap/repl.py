@@ -5,7 +5,9 @@ plain-language commands for the robot.
   Enter) for the next, Enter to stop.  A goal may span lines until its ``.``.
 - any other line is plain language: in a built world the simulated robot
   carries it out (:class:`semmap.robot.RobotSession`, as ``semmap run``),
-  otherwise :class:`semmap.dialogue.Dialogue` grounds it and reports.
+  otherwise :class:`semmap.dialogue.Dialogue` grounds it and reports.  Either
+  starts at the first such line (a session of goals only loads neither the
+  grammars nor the map), except a robot that records its poses on starting.
 - Tab completes predicate names and the atoms of the world; the history is
   kept across sessions (``~/.semmap_history`` unless told otherwise).
 - ``halt.``, ``:quit`` or end of input leaves.
@@ -20,6 +22,7 @@ from typing import Callable, TextIO
 
 from kb.errors import SemmapError
 from kb.store import WorldKB
+from kb.terms import Var, term
 
 __all__ = ["Repl", "run_repl"]
 
@@ -31,9 +34,20 @@ plain text      a command for the robot ("go to the phd room", "where is the pri
 :quit, halt.    leave (the world's journal already holds every change)"""
 
 
+def _has_robot(kb: WorldKB) -> bool:
+    return (Path(kb.path) / "map.yaml").is_file() and not kb.readonly
+
+
+def _robot_records_at_start(kb: WorldKB) -> bool:
+    """Whether the robot would write ``home_pose/1`` or ``robot_pose/1`` on starting (a world
+    no session has run in yet has neither): then it starts with the REPL, so that goals
+    see them from the first line on."""
+    return _has_robot(kb) and not (kb.ask(term("home_pose", Var("_"))) and kb.ask(term("robot_pose", Var("_"))))
+
+
 def _plain_handler(kb: WorldKB) -> Callable[[str], str]:
     """The robot in a built world (as `semmap run`), else the dialogue that reports."""
-    if (Path(kb.path) / "map.yaml").is_file() and not kb.readonly:
+    if _has_robot(kb):
         from semmap.robot import RobotSession
 
         session = RobotSession(kb)
@@ -52,7 +66,9 @@ class Repl:
         self.kb = kb
         self.out = out if out is not None else sys.stdout  # as it is now, not at import
         self.ask_more = ask_more
-        self.plain = plain or _plain_handler(kb)
+        if plain is None and _robot_records_at_start(kb):
+            plain = _plain_handler(kb)
+        self.plain = plain  # None until the first plain-language line needs it
         self.pending = ""
 
     @property
@@ -82,6 +98,8 @@ class Repl:
                 return True
             return self._goal(goal)
         try:
+            if self.plain is None:
+                self.plain = _plain_handler(self.kb)
             print(self.plain(text), file=self.out)
         except SemmapError as e:
             print(f"error: {e}", file=self.out)
