@@ -220,7 +220,7 @@ _SPACE = re.compile(r"\s+")
 #: places said with no determiner ("go to kitchen"): a bare word after "to" that is none of
 #: these is taken for a person's name ("take the screwdriver to daniele")
 _BARE_PLACES = frozenset(
-    "kitchen bathroom bedroom bed hall hallway corridor office lab laboratory garage garden basement "
+    "kitchen bathroom bedroom hall hallway corridor office lab laboratory garage garden basement "
     "attic balcony upstairs downstairs lobby entrance studio library toilet pantry terrace cellar "
     "reception home bed work school class church town outside inside there here it them".split()
 )

@@ -187,9 +187,7 @@ def build_grammar(text: str) -> Lark:
         if st.st_uid == os.getuid() and not st.st_mode & 0o022:
             with path.open("rb") as f:
                 return Lark.load(f)
-    except FileNotFoundError:
-        pass
-    except Exception:  # noqa: BLE001 - a damaged or foreign cache file is rebuilt, never trusted
+    except Exception:  # noqa: BLE001 - a missing, damaged or foreign cache file: build anew
         pass
     built = Lark(text, **_LARK_OPTIONS)
     tmp = None

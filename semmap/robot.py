@@ -687,24 +687,29 @@ class RobotSession:
 
     def _act(self, text: str, frames: list[Frame], lead: str, confirmed: bool = False) -> Turn:
         """Carry out parsed frames (or, ``confirmed``, the fallback's frames the user said yes to)."""
-        if len(frames) == 1:
-            f = frames[0]
-            if f.name is FrameName.CATEGORIZATION:
-                return self._prefixed(lead, with_unknown(self._categorize(text, f), frames))
-            if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING):
-                g = ground(self.kb, f)
-                if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT):
-                    return self._prefixed(lead, with_unknown(self._ask_help(text, f, g), frames))
-                if g.grounded and g.action is GAction.INSPECT:
-                    r = g.referents[0]
-                    name = self._name(r.symbol)
-                    reply = self.command(Condition.INSPECT, target=name, pose=r.pose, symbol=r.symbol,
-                                         state=f.get("DESIRED_STATE"))
-                    return self._prefixed(lead, with_unknown(Turn(text, (f,), (g,), g.action.value, reply), frames))
+        turn = self._act_on_the_robot(text, frames[0]) if len(frames) == 1 else None
+        if turn is not None:
+            return self._prefixed(lead, with_unknown(turn, frames))
         if self.run.in_state(State.TAGGING):
             self.command(Condition.NO)
             lead += "(I stop tagging.) "
         return self._prefixed(lead, self.dialogue.act(text, frames) if confirmed else self.dialogue.handle(text))
+
+    def _act_on_the_robot(self, text: str, f: Frame) -> Turn | None:
+        """A lone frame the robot itself handles (tagging, asking for help, inspecting), or None
+        for one the dialogue handles."""
+        if f.name is FrameName.CATEGORIZATION:
+            return self._categorize(text, f)
+        if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING):
+            g = ground(self.kb, f)
+            if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT):
+                return self._ask_help(text, f, g)
+            if g.grounded and g.action is GAction.INSPECT:
+                r = g.referents[0]
+                reply = self.command(Condition.INSPECT, target=self._name(r.symbol), pose=r.pose, symbol=r.symbol,
+                                     state=f.get("DESIRED_STATE"))
+                return Turn(text, (f,), (g,), g.action.value, reply)
+        return None
 
     def _prefixed(self, lead: str, turn: Turn) -> Turn:
         return replace(turn, reply=lead + turn.reply) if lead else turn
