@@ -29,7 +29,7 @@ OLD_IMPORTS = ("grammars.parser", "mapping.build", "mapping.cellmap", "mapping.f
                "mapping.planning", "mapping.render", "mapping.tags", "mapping.topology", "mapping.placefacts",
                "mapping.placegraph", "mapping.placerender", "perception.camera", "perception.dot",
                "perception.pose", "perception.segment", "perception.signature", "perception.places",
-               "perception.placesynth", "ontology.bridge", "ontology.reasoner", "ontology.semweb",
+               "sim.placesynth", "ontology.bridge", "ontology.reasoner", "ontology.semweb",
                "ontology.taxonomy", "semmap.web")
 """What ``build_parser()`` imported before the command modules imported their parts lazily."""
 

@@ -1,6 +1,6 @@
 """Perception benchmark: laser-dot detection, object pose, person detection.
 
-Over generated data (perception/synth.py, deterministic by seed):
+Over generated data (sim/synth.py, deterministic by seed):
 
 * dot precision and recall over >= 500 RGB-D frames (about 60 % with a dot, the
   rest without, all with a sunlit window, lamps, an exit sign, a pale green
@@ -39,7 +39,7 @@ from perception.dot import BackgroundModel, DotDetector  # noqa: E402
 from perception.people import DistanceMap, PersonDetector  # noqa: E402
 from perception.pose import angle_difference, estimate_pose, normal_to_theta  # noqa: E402
 from perception.segment import segment_surface  # noqa: E402
-from perception.synth import (OBJECT_CLASSES, choose_dot_target, make_frame, random_scan_scene,  # noqa: E402
+from sim.synth import (OBJECT_CLASSES, choose_dot_target, make_frame, random_scan_scene,  # noqa: E402
                               random_scene, render, simulate_scan)
 
 

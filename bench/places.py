@@ -1,4 +1,4 @@
-"""Benchmark of the place pipeline of paper 001 on SYNTHETIC frames (perception/placesynth.py).
+"""Benchmark of the place pipeline of paper 001 on SYNTHETIC frames (sim/placesynth.py).
 
 Uses the real floor plan Freiburg52_scan (../shared/data/rooms, 10 true rooms)
 with synthetic, category-textured frames.  Prints:
@@ -42,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 from mapping.placegraph import AugmentedNavigationGraph, PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
 from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, VocabularyMethod  # noqa: E402
-from perception.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
+from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 
 ROOMS = ROOT.parent / "shared" / "data" / "rooms"
 SIZE = (320, 240)  # frames for training / CV / the graph (speed on a busy 2-core machine)

@@ -35,7 +35,7 @@ from semmap.cli_mapping import init_example, load_world_map  # noqa: E402
 from semmap.cli_robot import run_script, script_lines  # noqa: E402
 from semmap.dialogue import Dialogue  # noqa: E402
 from semmap.robot import RobotSession  # noqa: E402
-from semmap.sim import SimError, SimRobot, load_scene  # noqa: E402
+from sim.robot import SimError, SimRobot, load_scene  # noqa: E402
 
 
 def _tour(tmp: Path) -> dict:

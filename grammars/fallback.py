@@ -27,7 +27,8 @@ a LOCATING with nothing sought) proposes nothing; so does text with anything
 but words, spaces and ordinary punctuation.  Spans are the user's own text.
 
 Examples:
-    >>> [f.to_json() for f in propose("could you possibly wander over into the kitchen")]
+    >>> from grammars.parser import default_parser
+    >>> [f.to_json() for f in propose("could you possibly wander over into the kitchen", default_parser())]
     [{'frame': 'MOTION', 'lexical_unit': 'wander', 'elements': {'GOAL': 'over into the kitchen'}, 'proposed': True}]
 """
 
@@ -35,14 +36,21 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol, Sequence
 
 from lark.exceptions import UnexpectedInput
 
 from grammars.frames import Frame, FrameName, head_word
+from grammars.words import Context, split_clitics
 
-if TYPE_CHECKING:  # pragma: no cover
-    from grammars.parser import Parser
+
+
+class GrammarSets(Protocol):
+    """What the fallback needs of a parser (:class:`grammars.parser.Parser` is one)."""
+
+    def parse_in(self, text: str, context: Context) -> list[Frame]: ...
+
+    def after_lead_in(self, text: str, contexts: Sequence[Context]) -> list[Frame]: ...
 
 __all__ = ["VERBS", "propose", "describe"]
 
@@ -135,8 +143,6 @@ class _Tok:
 
 def _tokens(text: str) -> list[list[_Tok]]:
     """The clauses of ``text`` (split at punctuation), each a list of tokens."""
-    from grammars.parser import split_clitics
-
     split, offsets = split_clitics(text)
     clauses: list[list[_Tok]] = [[]]
     pos = 0
@@ -492,20 +498,21 @@ def _statement(text: str, toks: list[_Tok]) -> list[Frame]:
                   toks[cop].word, text, True)]
 
 
-def propose(text: str, parser: "Parser | None" = None, *, clauses_by_grammar: bool = True) -> list[Frame]:
+def propose(text: str, parser: "GrammarSets | None" = None, *, clauses_by_grammar: bool = True) -> list[Frame]:
     """Frames guessed for ``text``, each marked ``proposed``; [] if there is no good guess.
 
     Args:
         text: the utterance (typically one no grammar set accepts).
-        parser: the grammar sets to try on each clause (default: the process-wide parser).
+        parser: the grammar sets to try on each clause (needed unless ``clauses_by_grammar``
+            is False; :func:`grammars.parser.propose` passes the process-wide parser).
         clauses_by_grammar: try the grammars on each clause before the
             heuristic (False: the heuristic alone, to measure it).
     """
     if not isinstance(text, str) or not text.strip() or not _TEXT_OK.match(text):
         return []
-    from grammars.parser import Context, default_parser
-
-    parser = parser or default_parser()
+    if parser is None and clauses_by_grammar:
+        raise TypeError("propose: pass the parser whose grammars are tried on each clause "
+                        "(grammars.parser.propose(text) uses the process-wide one)")
     frames: list[Frame] = []
     for clause in _tokens(text):
         for part in _split_clauses(clause):

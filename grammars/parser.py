@@ -27,7 +27,6 @@ Examples:
 
 from __future__ import annotations
 
-import enum
 import hashlib
 import os
 import re
@@ -48,6 +47,8 @@ from grammars.frames import (
     MotionFrames,
     ParseError,
 )
+from grammars.fallback import propose as _propose
+from grammars.words import Context, split_clitics
 
 __all__ = ["Context", "Parser", "parse", "propose", "default_parser", "split_clitics", "MAX_LENGTH",
            "LEAD_IN_SUBJECTS", "build_grammar", "grammar_cache_dir"]
@@ -72,69 +73,9 @@ _NOT_BEFORE_COMMAND = frozenset(
     "and or but where what which who whom whose how why".split()
 )
 _WORD = re.compile(r"[^\s,.;:!?]+")
-#: a clitic written against its word, as people type: "let's", "don't", "i'm", "where's"
-_CLITIC = re.compile(r"(?<=[^\W_])(?:n't|'s|'m|'re|'ve|'d|'ll)(?![\w'])", re.IGNORECASE)
-_PLURAL_POSSESSIVE = re.compile(r"(?<=[sS])'(?=\s)")
-_APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "\u02bc": "'"})
 
 
-def split_clitics(text: str) -> tuple[str, list[int] | None]:
-    """``text`` with each clitic split from its word, and where each character came from.
-
-    The grammars read clitics as words of their own ("let 's go", "do n't
-    move", as the HuRIC transcripts write them); typed text joins them.  The
-    second value maps every position of the split text (and its end) to a
-    position of ``text``, so element spans are cut from what the user wrote;
-    it is None when nothing was split.
-
-    Examples:
-        >>> split_clitics("let's go")
-        ("let 's go", [0, 1, 2, 3, 3, 4, 5, 6, 7, 8])
-        >>> split_clitics("go home")
-        ('go home', None)
-    """
-    # the plural possessive "the kids' room": its apostrophe is no word (same length, same offsets)
-    typed = _PLURAL_POSSESSIVE.sub(" ", text.translate(_APOSTROPHES))
-    if "'" not in typed:
-        return typed, None
-    out: list[str] = []
-    offsets: list[int] = []
-    last = 0
-    for m in _CLITIC.finditer(typed):
-        out.append(typed[last:m.start()])
-        offsets.extend(range(last, m.start()))
-        out.append(" ")
-        offsets.append(m.start())
-        last = m.start()
-    if not out:
-        return typed, None
-    out.append(typed[last:])
-    offsets.extend(range(last, len(typed) + 1))
-    return "".join(out), offsets
 _LEAD_IN_TEXT = re.compile(r"^[\w\s',.;:!?-]*$")
-
-
-class Context(enum.Enum):
-    """A grammar set, named by the robot state that loads it.
-
-    With no context the sets are tried in this order: commands, then the
-    (narrow) answers, then the (open) statements.
-    """
-
-    MOTION = "motion"  #: commands: motion, following, turning, finding, ... and manipulation
-    CONFIRMATION = "confirmation"  #: answers: "yes", "no, it is in the lab"
-    CATEGORIZATION = "categorization"  #: tagging: "this is the emergency door"
-
-    @classmethod
-    def of(cls, value: "Context | str | None") -> "Context | None":
-        """The context named ``value`` (case-insensitive), or None for None."""
-        if value is None or isinstance(value, Context):
-            return value
-        try:
-            return cls(str(value).strip().lower())
-        except ValueError:
-            names = ", ".join(c.value for c in cls)
-            raise ParseError(f"unknown context {value!r}: use one of {names}") from None
 
 
 #: the files of each grammar set (concatenated in this order) and its Transformer
@@ -326,11 +267,9 @@ class Parser:
 
     def propose(self, text: str) -> list[Frame]:
         """The fallback's frames for ``text`` (each ``proposed``), or [] (see :mod:`grammars.fallback`)."""
-        from grammars.fallback import propose
-
         if not isinstance(text, str) or len(text) > MAX_LENGTH:
             return []
-        return propose(text, self)
+        return _propose(text, self)
 
     def _parse(self, text: str, context: Context | str | None) -> list[Frame]:
         if not isinstance(text, str):

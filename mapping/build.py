@@ -34,7 +34,7 @@ from mapping.cellmap import CellMap, build_cell_map
 from mapping.grid import Grid, extract_grid
 from mapping.objects import Footprint, approach_pose, footprint, front_point
 from mapping.occupancy import MapError, OccupancyMap
-from mapping.planning import DEFAULT_ROBOT_RADIUS, navigable
+from mapping.freespace import DEFAULT_ROBOT_RADIUS, navigable
 from mapping.rooms import DoorLine, RoomMap, add_seed, build_room_map
 from mapping.tags import AreaTag, ObjectTag, Tags, check_tags_on_map
 from mapping.topology import DoorSides, _area_near, build_topology, dynamic_node_id

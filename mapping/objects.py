@@ -109,7 +109,7 @@ def approach_pose(obj: ObjectTag, m: OccupancyMap, navigable: np.ndarray,
         obj: the object.
         m: the map.
         navigable: bool (H, W), pixels where the robot's centre may be (the free space
-            shrunk by the robot's radius, see :func:`mapping.planning.navigable`).
+            shrunk by the robot's radius, see :func:`mapping.freespace.navigable`).
         robot_radius: metres.
         accept: an extra test of a candidate pixel (row, col), e.g. "in the object's
             area", so the pose is never on the far side of a wall.

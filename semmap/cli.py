@@ -17,9 +17,9 @@ from typing import Sequence
 from kb.errors import KBError, SemmapError
 from kb.store import WorldKB
 from kb.terms import to_json
-from semmap.cli_common import add_world_option, open_world, print_json, world_path
+from semmap.cli_common import add_world_option, format_answer, open_world, print_json, world_path
 
-__all__ = ["main", "build_parser", "format_answer"]
+__all__ = ["main", "build_parser"]
 
 # The parts' command modules, each with register(subparsers).
 PART_COMMANDS = ("cli_language", "cli_ontology", "cli_mapping", "cli_tag", "cli_places",
@@ -35,13 +35,6 @@ class _Parser(argparse.ArgumentParser):
             option = missing.group(1).split("/")[-1]
             message += f" (give {option} a value; one that starts with '-' is written {option}=VALUE)"
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
-
-
-def format_answer(shown: dict[str, str]) -> str:
-    """An answer as the SWI-Prolog toplevel prints it (``P = pose(1.0, 2.0, 0.0)``)."""
-    if not shown:
-        return "true"
-    return ",\n".join(f"{name} = {text}" for name, text in shown.items())
 
 
 def cmd_init(args: argparse.Namespace) -> int:

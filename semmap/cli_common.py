@@ -11,7 +11,7 @@ from typing import Any
 from kb.errors import KBError
 from kb.store import SNAPSHOT, JOURNAL, WorldKB
 
-__all__ = ["add_world_option", "open_world", "world_path", "print_json", "warn"]
+__all__ = ["add_world_option", "open_world", "world_path", "print_json", "warn", "format_answer"]
 
 
 def add_world_option(parser: argparse.ArgumentParser) -> None:
@@ -46,3 +46,10 @@ def print_json(value: Any) -> None:
 
 def warn(message: str) -> None:
     print(f"semmap: warning: {message}", file=sys.stderr)
+
+
+def format_answer(shown: dict[str, str]) -> str:
+    """An answer as the SWI-Prolog toplevel prints it (``P = pose(1.0, 2.0, 0.0)``)."""
+    if not shown:
+        return "true"
+    return ",\n".join(f"{name} = {text}" for name, text in shown.items())

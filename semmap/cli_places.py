@@ -1,7 +1,7 @@
 """``semmap places``: place recognition and the augmented navigation graph (paper 001).
 
 ``semmap places -w W build TRAJECTORY`` recognises every frame of a trajectory
-(see :func:`perception.placesynth.read_trajectory` for the format), builds the
+(see :func:`sim.placesynth.read_trajectory` for the format), builds the
 TM, LSTM, TAM and ANG, and writes into the world:
 
 * ``places_model.npz`` the place recogniser (vocabulary + SVMs; arrays only),
@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     import numpy as np
 
     from perception.places import PlaceModel
-    from perception.placesynth import FloorPlan
+    from sim.placesynth import FloorPlan
 
 # The places part (cv2, numpy, scipy, scikit-learn) is imported by the commands that use
 # it, not here: `semmap query` and `semmap --help` build this module's parsers too.
@@ -134,7 +134,7 @@ def area_categories(kb, areas: list[str], categories: list[str]) -> dict[str, st
 
 def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
     from perception.places import PlaceError
-    from perception.placesynth import DEFAULT_CATEGORIES, floor_plan_from_images, floor_plan_from_rooms
+    from sim.placesynth import DEFAULT_CATEGORIES, floor_plan_from_images, floor_plan_from_rooms
 
     cats = [c.strip() for c in args.categories.split(",") if c.strip()] if args.categories else list(DEFAULT_CATEGORIES)
     if args.map:
@@ -153,7 +153,7 @@ def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
 
 def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> FloorPlan:
     from perception.places import PlaceError
-    from perception.placesynth import SceneRenderer, plan_tour, write_trajectory
+    from sim.placesynth import SceneRenderer, plan_tour, write_trajectory
 
     if out.exists() and any(out.iterdir()):
         raise PlaceError(f"{out} already exists and is not empty: --generate writes a new trajectory there")
@@ -170,7 +170,7 @@ def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> Floo
 
 def _train(traj_path: str | Path, args: argparse.Namespace) -> PlaceModel:
     from perception.places import PlaceError, PlaceModel, SiftExtractor, VocabularyMethod
-    from perception.placesynth import read_trajectory
+    from sim.placesynth import read_trajectory
 
     traj = read_trajectory(traj_path)
     if traj.labels is None:
@@ -187,7 +187,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
     from mapping.placerender import render_places, save_places_picture
     from perception.places import PlaceError, PlaceModel
-    from perception.placesynth import read_trajectory
+    from sim.placesynth import read_trajectory
 
     world = world_path(args)
     kb = open_world(args)

@@ -108,7 +108,7 @@ class Repl:
     def _goal(self, goal: str) -> bool:
         if goal.rstrip(".").strip() == "halt":
             return False
-        from semmap.cli import format_answer
+        from semmap.cli_common import format_answer
         answers = self.kb.iter_text(goal)
         try:
             current = next(answers, None)

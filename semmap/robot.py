@@ -7,7 +7,7 @@
 * the language part's :class:`semmap.dialogue.Dialogue` parses and grounds
   commands; its :class:`~semmap.dialogue.Executor` is :class:`RobotExecutor`,
   which turns each grounded command into the plan's condition and carries the
-  action out on :class:`semmap.sim.SimRobot`;
+  action out on :class:`sim.robot.SimRobot`;
 * acquisition: a command whose place or object is unknown makes the robot ask
   for help ("I don't know where the printer is. Can you show me?"); the user
   leads it ("follow me"), points (``[points at printer1]``: the dot detector
@@ -48,7 +48,7 @@ from mapping.planning import NoRouteError
 from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
-from semmap.sim import DotObservation, SimError, SimRobot, load_scene
+from sim.robot import DotObservation, SimError, SimRobot, load_scene
 
 __all__ = ["RobotError", "Signature", "RobotExecutor", "RobotSession", "world_semantic_map",
            "default_home", "STAGE_HELP", "GREETING"]

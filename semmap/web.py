@@ -334,7 +334,7 @@ class WorldView:
         """The objects present in the building (the world's ``scene.yaml``), by name."""
         if self.session is not None:
             return dict(self.session.sim.scene)
-        from semmap.sim import load_scene
+        from sim.robot import load_scene
         try:
             return {o.name: o for o in load_scene(self.path / "scene.yaml")}
         except SemmapError:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from grammars.fallback import describe, propose
+from grammars.fallback import describe
 from grammars.frames import Frame, FrameName, ParseError
-from grammars.parser import default_parser, parse, split_clitics
+from grammars.parser import default_parser, parse, propose, split_clitics
 
 BEYOND = "could you possibly wander over into the kitchen"
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from perception.camera import CameraMount, KINECT_V1, Pose2D, optical_to_map_matrix
-from perception.synth import Box, DotTruth, Scene
+from sim.synth import Box, DotTruth, Scene
 
 DOOR = Box("EmergencyDoor", 0.3, 2.44, -math.pi / 2, (1.2, 0.08, 2.1), (50.0, 50.0, 160.0))
 WALL_COLOUR = (190.0, 195.0, 200.0)

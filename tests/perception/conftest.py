@@ -2,7 +2,7 @@
 
 import pytest
 
-from perception.synth import render
+from sim.synth import render
 from tests.perception._scenes import MOUNT, ROBOT, office_corner
 
 

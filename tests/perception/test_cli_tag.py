@@ -8,7 +8,7 @@ import pytest
 from kb.store import WorldKB
 from kb.terms import Var, term
 from perception.camera import save_depth_png
-from perception.synth import make_frame
+from sim.synth import make_frame
 from semmap.cli import main
 
 from tests.perception._scenes import DOOR, dot_at

@@ -3,7 +3,7 @@ import pytest
 
 from perception.camera import CameraMount, PerceptionError, optical_to_map_matrix, transform_points
 from perception.dot import BackgroundModel, DotConfig, DotDetector, DotReason
-from perception.synth import _add_dot, DotTruth, make_frame
+from sim.synth import _add_dot, DotTruth, make_frame
 
 from tests.perception._scenes import MOUNT, dot_at
 

@@ -5,7 +5,7 @@ import pytest
 
 from perception.camera import PerceptionError, Pose2D
 from perception.people import FEATURES, DistanceMap, LaserScan, PersonConfig, PersonDetector
-from perception.synth import random_scan_scene, simulate_scan
+from sim.synth import random_scan_scene, simulate_scan
 
 RES = 0.05
 

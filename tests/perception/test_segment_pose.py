@@ -7,7 +7,7 @@ from perception.camera import PerceptionError
 from perception.dot import BackgroundModel, DotDetector
 from perception.pose import angle_difference, estimate_pose
 from perception.segment import segment_surface
-from perception.synth import make_frame
+from sim.synth import make_frame
 
 from tests.perception._scenes import DOOR, MOUNT, ROBOT, dot_at
 

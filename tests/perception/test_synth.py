@@ -1,6 +1,6 @@
 import numpy as np
 
-from perception.synth import make_frame, random_scene
+from sim.synth import make_frame, random_scene
 
 
 def test_same_seed_gives_the_same_frame(corner_render):

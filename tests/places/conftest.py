@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from perception.placesynth import FloorPlan, floor_plan_from_images, plan_tour
+from sim.placesynth import FloorPlan, floor_plan_from_images, plan_tour
 
 SHARED_ROOMS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "rooms"
 

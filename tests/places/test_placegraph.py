@@ -9,7 +9,7 @@ import pytest
 
 from mapping.placegraph import AugmentedNavigationGraph, LstmVertex, PlaceGraphBuilder, PlaceGraphParams, TopologicalMap, place_phrase
 from perception.places import PlaceError
-from perception.placesynth import room_adjacency
+from sim.placesynth import room_adjacency
 
 from .conftest import synthetic_observations
 

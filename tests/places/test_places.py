@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from perception.places import PlaceClassifier, PlaceError, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod, kmeans_vocabulary, neural_gas
-from perception.placesynth import SceneRenderer, plan_tour
+from sim.placesynth import SceneRenderer, plan_tour
 
 
 def _blobs(seed=0, n=600):

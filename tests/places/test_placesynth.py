@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from perception.places import PlaceError
-from perception.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, read_trajectory, room_adjacency, write_trajectory
+from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, read_trajectory, room_adjacency, write_trajectory
 
 from .conftest import SHARED_ROOMS
 

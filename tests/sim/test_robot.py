@@ -12,7 +12,7 @@ from mapping.build import build_world_map
 from mapping.occupancy import from_image, load_map
 from mapping.tags import load_tags
 from perception.camera import Pose2D
-from semmap.sim import PDController, SimError, SimLaser, SimRobot, load_scene, ray_cast
+from sim.robot import PDController, SimError, SimLaser, SimRobot, load_scene, ray_cast
 
 ROOT = Path(__file__).resolve().parents[2]
 OFFICE = ROOT / "examples" / "office"

@@ -17,7 +17,7 @@ loop runs end to end on a laptop:
   person, the robot heads for the person's last visible footprints;
 * **an RGB-D view** (:meth:`SimRobot.look_at_dot`): the walls around and the
   pointed object of the example's ``scene.yaml`` are ray-cast by
-  :func:`perception.synth.render`, the laser dot is drawn on the object, and
+  :func:`sim.synth.render`, the laser dot is drawn on the object, and
   the dot detector, the surface segmentation and the pose estimation of
   :mod:`perception` measure the object's pose, as on the real robot.
 
@@ -615,7 +615,7 @@ class SimRobot:
         return here is not None and here == there
 
     def _view_boxes(self, target: ObjectTag, radius: float = 4.5) -> list:
-        from perception.synth import Box
+        from sim.synth import Box
         m = self.map
         res = m.resolution
         k = max(1, int(round(0.15 / res)))
@@ -688,7 +688,7 @@ class SimRobot:
         """
         from perception.camera import optical_to_map_matrix
         from perception.dot import BackgroundModel, DotDetector
-        from perception.synth import DotTruth, Scene, make_frame, render
+        from sim.synth import DotTruth, Scene, make_frame, render
 
         obj = self.scene_object(name)
         if not self.sees(obj):
