@@ -193,7 +193,7 @@ def main() -> None:
     t0 = time.perf_counter()
     for a, c in pairs:
         try:
-            nx.dijkstra_path(ang._nav, a, c, weight="weight")
+            nx.dijkstra_path(ang.nav, a, c, weight="weight")
         except nx.NetworkXNoPath:
             pass
     t_dij = (time.perf_counter() - t0) / len(pairs)

@@ -17,7 +17,8 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from mapping.placegraph import AugmentedNavigationGraph, Route, _mst_edges
+from mapping.placegraph import AugmentedNavigationGraph, Route
+from mapping.spanning import mst_edges
 from perception.places import PlaceError
 
 __all__ = ["render_places", "save_places_picture"]
@@ -77,7 +78,7 @@ def render_places(
         if faded:
             col = tuple(int(0.35 * c + 0.65 * 235) for c in col)
         xy = np.asarray([(ang.vertices[v].x, ang.vertices[v].y) for v in p.vertices])
-        a, b, _ = _mst_edges(xy)
+        a, b, _ = mst_edges(xy)
         for i0, i1 in zip(a, b):
             cv2.line(left, px(*xy[i0]), px(*xy[i1]), col, 1, cv2.LINE_AA)
         for x, y in xy:

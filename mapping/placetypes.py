@@ -1,0 +1,171 @@
+"""The vocabulary of paper 001's place graph: its thresholds and the values it is made of.
+
+:class:`PlaceGraphParams` (T_delta, T_LSTM, w, T_ed's fence, ...), :class:`LstmVertex`
+(a vertex of the LSTM), :class:`Place` (a vertex of the ANG), :class:`Route` (a go-to
+plan), and :func:`place_phrase`.  The rest of the place graph is in
+:mod:`mapping.lstm` (TM, LSTM, TAM), :mod:`mapping.ang` (ANG) and
+:mod:`mapping.placeroutes` (go-to and localisation); :mod:`mapping.placegraph` gathers them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from perception.places import PlaceError
+
+__all__ = ["PlaceGraphParams", "LstmVertex", "Place", "Route", "place_phrase"]
+
+
+@dataclass(frozen=True)
+class PlaceGraphParams:
+    """The thresholds of paper 001.
+
+    Attributes:
+        t_delta: metres between topological-map vertices (paper: 1 m).
+        t_lstm: L2 histogram distance above which a frame is new to the LSTM.
+        window: w, the frames in the label majority vote (odd; the frame itself
+            and w/2 either side).
+        assoc_radius: metres around the robot within which a frame looks for
+            the LSTM vertex of its voted label it belongs to, while the robot
+            is still that near the vertex of the previous frame, of the same
+            label; otherwise (entering another label, or having left that
+            vertex behind) only within ``t_delta``.
+        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed (per label group).
+        min_split: T_ed is never below this (metres): vertices of one label
+            closer than it are in one place unless another place lies between
+            them and the robot never went from one to the other within the label.
+        absorb_reach: a place all of whose vertices lie within this distance
+            (metres) of a place it is linked with in the TAM is absorbed by
+            that place (0: never).  Default T_delta: the topological map does
+            not resolve places closer than its vertex spacing, so such a
+            place is a patch of misrecognised frames inside its neighbour.
+        burst_travel: a place the robot was in once, drove less than this
+            many metres in, coming from one place and going on to another, is
+            a misrecognition burst crossed in passing: its vertices join those
+            two places (0: never).  Default 3 m: three topological-map steps.
+        temporal: use the temporal links (TAM transitions and runs of frames
+            voted with one label) to keep same-label vertices together and to
+            split places joined only spatially; False is the MST cut alone.
+        novelty_reach: criterion (1) compares a frame's histogram with the
+            vertices within this many metres of the robot (default
+            ``assoc_radius``): the vertices that describe the area it is in.
+            ``math.inf`` compares with every vertex (the paper's wording),
+            which lets a look-alike vertex in another room, tens of metres
+            away, keep a room from getting any vertex of its own.
+        claim_margin: criterion (2) also needs the frame's own one-vs-all SVM
+            to accept it, margin g^j above this (default 0, the SVM's decision
+            boundary): a frame every SVM rejects, labelled only because its
+            margin is the least negative, makes no vertex (None: no such test).
+        interpose_min: the interposition split cuts only MST edges longer than
+            this (default ``t_delta``): the topological map does not resolve
+            anything lying between two vertices closer than its spacing.
+    """
+
+    t_delta: float = 1.0
+    t_lstm: float = 0.15
+    window: int = 9
+    assoc_radius: float = 2.5
+    fence_k: float = 1.5
+    min_split: float = 2.5
+    absorb_reach: float | None = None
+    burst_travel: float = 3.0
+    temporal: bool = True
+    novelty_reach: float | None = None
+    claim_margin: float | None = 0.0
+    interpose_min: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
+            if not getattr(self, name) > 0:
+                raise PlaceError(f"place graph: {name} must be > 0, got {getattr(self, name)}")
+        if self.window < 1 or self.window % 2 == 0:
+            raise PlaceError(f"place graph: the vote window w must be an odd number >= 1, got {self.window}")
+        if self.fence_k < 0:
+            raise PlaceError(f"place graph: fence_k must be >= 0, got {self.fence_k}")
+        if not self.burst_travel >= 0:
+            raise PlaceError(f"place graph: burst_travel must be >= 0, got {self.burst_travel}")
+        if self.absorb_reach is None:
+            object.__setattr__(self, "absorb_reach", float(self.t_delta))
+        elif self.absorb_reach < 0:
+            raise PlaceError(f"place graph: absorb_reach must be >= 0, got {self.absorb_reach}")
+        if self.novelty_reach is None:
+            object.__setattr__(self, "novelty_reach", float(self.assoc_radius))
+        elif not self.novelty_reach > 0:
+            raise PlaceError(f"place graph: novelty_reach must be > 0 (math.inf: every vertex), got {self.novelty_reach}")
+        if self.interpose_min is None:
+            object.__setattr__(self, "interpose_min", float(self.t_delta))
+        elif self.interpose_min < 0:
+            raise PlaceError(f"place graph: interpose_min must be >= 0, got {self.interpose_min}")
+        if self.claim_margin is not None and math.isnan(self.claim_margin):
+            object.__setattr__(self, "claim_margin", None)
+
+
+@dataclass(frozen=True)
+class LstmVertex:
+    """A vertex of the labeled sparse topological map.
+
+    Attributes:
+        index: position in the LSTM (0, 1, ...), also the TAM row.
+        x, y: where the robot was (metres, map frame).
+        label: the place label the window vote endorsed.
+        frame: the index of the frame that created it.
+    """
+
+    index: int
+    x: float
+    y: float
+    label: str
+    frame: int
+
+
+@dataclass(frozen=True)
+class Place:
+    """A vertex of the ANG: LSTM vertices of one label that belong together.
+
+    Attributes:
+        name: ``label`` + a number, in the order places of that label were first seen (``office1``).
+        label: the place category.
+        vertices: the LSTM vertex indices, ascending (the first is where the place was first seen).
+    """
+
+    name: str
+    label: str
+    vertices: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Route:
+    """A go-to plan.
+
+    Attributes:
+        places: the ANG places to pass through, from the start to the goal.
+        vertices: the LSTM vertices of the physical route, in driving order.
+        poses: (x, y) of those vertices.
+        length: metres along the route.
+        cost: the Dijkstra cost, sum of 1/e_ij over the places' edges.
+    """
+
+    places: tuple[str, ...]
+    vertices: tuple[int, ...]
+    poses: tuple[tuple[float, float], ...]
+    length: float
+    cost: float
+
+
+def place_phrase(name: str) -> str:
+    """The words of a place or category name: ``meetingRoom2`` -> ``'meeting room 2'``.
+
+    Examples:
+        >>> place_phrase("meetingRoom2")
+        'meeting room 2'
+    """
+    out: list[str] = []
+    for ch in name:
+        if ch.isupper() or (ch.isdigit() and out and not out[-1][-1:].isdigit()):
+            out.append(ch.lower())
+        elif out and (ch.isdigit() == out[-1][-1:].isdigit()):
+            out[-1] += ch
+        else:
+            out.append(ch.lower())
+    return " ".join(out)
