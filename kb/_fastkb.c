@@ -383,6 +383,7 @@ fq_query(PyObject *self, PyObject *pyargs)
   { int status;
     PyObject *answer, *name, *ref;
     Py_ssize_t pos = 0;
+    buf_mark_t mark;
 
     if ( limit >= 0 && PyList_GET_SIZE(answers) >= limit )
       break;
@@ -398,16 +399,22 @@ fq_query(PyObject *self, PyObject *pyargs)
     { PL_cut_query(qid);
       goto out;
     }
+    /* the texts read for one answer are released after it: a query with a
+       million answers would otherwise stack a million of them ("Too many
+       stacked strings", a fatal error) */
+    PL_mark_string_buffers(&mark);
     while ( PyDict_Next(vars, &pos, &name, &ref) )
     { PyObject *v = get_value((term_t)PyLong_AsUnsignedLongLong(ref));
       if ( !v || PyDict_SetItem(answer, name, v) < 0 )
       { Py_XDECREF(v);
         Py_DECREF(answer);
+        PL_release_string_buffers_from_mark(mark);
         PL_cut_query(qid);
         goto out;
       }
       Py_DECREF(v);
     }
+    PL_release_string_buffers_from_mark(mark);
     if ( PyList_Append(answers, answer) < 0 )
     { Py_DECREF(answer);
       PL_cut_query(qid);

@@ -135,6 +135,11 @@ class Engine:
         self._thread_self = _bind(lib, "PL_thread_self", c_int)
         self._thread_attach = _bind(lib, "PL_thread_attach_engine", c_int, c_void_p)
         self._thread_destroy = _bind(lib, "PL_thread_destroy_engine", c_int)
+        self._call = _bind(lib, "PL_call", c_int, u, u)
+        self._mark_strings = _bind(lib, "PL_mark_string_buffers", None, POINTER(c_size_t))
+        self._release_strings = _bind(lib, "PL_release_string_buffers_from_mark", None, c_size_t)
+        self._strings_mark = c_size_t()
+        self._strings_mark_ptr = byref(self._strings_mark)
         self._atoms: dict[str, int] = {}
         self._atom_text: dict[int, str] = {}
         self._functors: dict[tuple[str, int], int] = {}
@@ -372,9 +377,17 @@ class Engine:
         raise KBError(f"a goal must be an atom or a compound term, got {goal!r}")
 
     def _read(self, variables: dict[str, int], reader: Any) -> Any:
-        if reader is None:
-            return {name: self.get(ref) for name, ref in variables.items()}
-        return reader(variables)
+        # The texts read for one answer are released after it: a query with a
+        # million answers would otherwise stack a million of them, which
+        # SWI-Prolog ends with the fatal error "Too many stacked strings".
+        self._mark_strings(self._strings_mark_ptr)
+        mark = self._strings_mark.value
+        try:
+            if reader is None:
+                return {name: self.get(ref) for name, ref in variables.items()}
+            return reader(variables)
+        finally:
+            self._release_strings(mark)
 
     def solutions(self, module: str, goal: Any, limit: int | None = None,
                   reader: Any = None) -> list:
@@ -432,11 +445,14 @@ class Engine:
             raise self._prolog_exception(self._exception(qid))
         return status
 
-    def iterate(self, module: str, goal: Any, reader: Any = None) -> Iterator[Any]:
+    def iterate(self, module: str, goal: Any, reader: Any = None, guard: Any = None) -> Iterator[Any]:
         """Answers of ``goal`` one at a time, the query kept open in between.
 
         The engine stays locked by this thread until the generator is
-        exhausted or closed: close it (``gen.close()``) when done.
+        exhausted or closed: close it (``gen.close()``) when done.  A
+        ``guard`` (:class:`kb.sandbox.GoalGuard`) is told when Prolog runs
+        (``resume()``, with this thread's Prolog thread id) and when it stops
+        (``pause()``): reading an answer counts as running.
         """
         with self.lock:
             if not getattr(self._local, "attached", False):
@@ -446,16 +462,54 @@ class Engine:
                 variables: dict[str, int] = {}
                 mod, pred, a0 = self._prepare(module, goal, variables)
                 qid = self._open_query(mod, _FLAGS, pred, a0)
+                tid = self._thread_self()
                 try:
                     status = _PL_S_TRUE
                     while status == _PL_S_TRUE:
-                        status = self._step(qid)
+                        if guard is not None:
+                            guard.resume(tid)
+                        try:
+                            status = self._step(qid)
+                            answer = self._read(variables, reader) if status != _PL_S_FALSE else None
+                        finally:
+                            if guard is not None:
+                                guard.pause()
                         if status != _PL_S_FALSE:
-                            yield self._read(variables, reader)
+                            yield answer
                 finally:
                     self._cut_query(qid)
             finally:
                 self._discard_frame(fid)
+
+    def thread_id(self) -> int:
+        """The Prolog thread id of the calling thread (attached on first use)."""
+        if not getattr(self._local, "attached", False):
+            self.attach()
+        return self._thread_self()
+
+    def signal_thread(self, thread_id: int, goal_text: str) -> bool:
+        """Run ``goal_text`` in Prolog thread ``thread_id`` at its next safe point
+        (``thread_signal/2``), from any Python thread and without the lock: how a
+        running goal is stopped while its thread holds the engine.  False when the
+        signal could not be sent (the thread is gone)."""
+        # A Prolog engine of its own for this call only: a watchdog thread that
+        # kept one would stop SWI-Prolog from cleaning up at exit.
+        borrowed = self._thread_self() == -1
+        if borrowed and self._thread_attach(None) < 0:
+            return False
+        try:
+            fid = self._open_frame()
+            try:
+                t = self._new_term_ref()
+                data = f"catch(thread_signal({int(thread_id)}, {goal_text}), _, fail)".encode("utf-8")
+                if not self._put_from_chars(t, _REP_UTF8, len(data), data):
+                    return False
+                return bool(self._call(t, self.module("user")))
+            finally:
+                self._discard_frame(fid)
+        finally:
+            if borrowed:
+                self._thread_destroy()
 
     def first(self, module: str, name: str, *args: Any) -> dict | None:
         """The first answer of ``name(args...)`` in ``module``, or None."""

@@ -8,7 +8,9 @@ import it.
 
 from __future__ import annotations
 
-__all__ = ["SemmapError", "KBError"]
+from kb.messages import swipl_wording
+
+__all__ = ["SemmapError", "KBError", "SandboxError", "GoalTimeout", "AnswerTooLarge"]
 
 
 class SemmapError(Exception):
@@ -25,10 +27,23 @@ class KBError(SemmapError):
 
     def __init__(self, message: str, goal: str | None = None, prolog_message: str | None = None):
         self.goal = goal
-        self.prolog_message = prolog_message
+        self.prolog_message = prolog_message = swipl_wording(prolog_message) if prolog_message else prolog_message
         parts = [message]
         if goal:
             parts.append(f"goal: {goal}")
         if prolog_message:
             parts.append(f"prolog: {prolog_message}")
-        super().__init__("; ".join(parts))
+        super().__init__(swipl_wording("; ".join(parts)))
+
+
+class SandboxError(KBError):
+    """A typed goal was refused before it ran: SWI-Prolog's library(sandbox) found
+    an unsafe predicate in it, or it would change the world past the journal."""
+
+
+class GoalTimeout(KBError):
+    """A typed goal (with building its answers) ran past its time limit."""
+
+
+class AnswerTooLarge(KBError):
+    """The answers of a typed goal would be longer than the text allowed."""

@@ -7,16 +7,29 @@
             kb_apply/4,
             kb_undo/2,
             kb_load_snapshot/2,
+            kb_load_snapshot_text/3,
             kb_write_snapshot/2,
+            kb_write_snapshot/3,
+            kb_replay/4,
             kb_solve/4,
+            kb_solve/6,
+            kb_set_writable/2,
+            kb_take_changes/2,
+            kb_interrupt/2,
             kb_message/2,
             kb_read_term/2,
             kb_assertable/2,
             kb_completions/3
           ]).
 :- use_module(library(lists), [member/2, reverse/2]).
+:- use_module(library(apply), [exclude/3, maplist/2]).
+:- use_module(library(aggregate), [aggregate_all/3]).
 :- use_module(library(error), [must_be/2]).
+:- use_module(library(option), [option/2, option/3]).
 :- use_module(world, [declare_schema/1]).
+:- use_module(sandbox, [kb_check_goal/2]).      % kb/sandbox.pl
+
+:- dynamic writable_world/1, pending_change/2, redirected/1.
 
 %! kb_new_world(+Module) is det.
 %
@@ -31,7 +44,106 @@ kb_new_world(M) :-
     ),
     set_module(M:class(user)),
     add_import_module(M, world, start),
-    declare_schema(M).
+    declare_schema(M),
+    retractall(pending_change(M, _)),
+    retractall(writable_world(M)),
+    redirect_changes(M).
+
+%  A world's own assert/1, asserta/1, assertz/1, retract/1 and retractall/1:
+%  a typed goal (sandboxed or not) that changes the world goes through
+%  kb_world_change/2, so every change reaches the journal or is refused;
+%  none stays in memory only.  Any way of calling them from the world
+%  (maplist(assertz, L), call/N, findall/3, ...) finds these.
+redirect_changes(M) :-
+    redirected(M), !.
+redirect_changes(M) :-
+    forall(change_goal(G, Op),
+           ( functor(G, N, A),
+             redefine_system_predicate(M:G),
+             assertz(M:(G :- kbapi:kb_world_change(M, Op))),
+             compile_predicates([M:N/A])
+           )),
+    assertz(redirected(M)).
+
+change_goal(assert(F), a(F)).
+change_goal(assertz(F), a(F)).
+change_goal(asserta(F), asserta(F)).
+change_goal(retract(F), r(F)).
+change_goal(retractall(F), ra(F)).
+
+%! kb_set_writable(+Module, +Writable) is det.
+%
+%  Whether typed goals may change world Module (true when store.py holds
+%  its journal open for writing).
+kb_set_writable(M, true) :- !,
+    retractall(writable_world(M)),
+    assertz(writable_world(M)).
+kb_set_writable(M, false) :-
+    retractall(writable_world(M)).
+
+%! kb_world_change(+Module, +Op) is nondet.
+%
+%  A typed goal's change of Module, checked as `semmap assert` checks a
+%  fact, applied, and kept for kb_take_changes/2 (store.py journals it
+%  before the goal's answer is shown).  Refused (kb_refused(Text)) in a
+%  world open read-only.  r(F) is nondeterministic, as retract/1.
+kb_world_change(M, Op) :-
+    (   writable_world(M)
+    ->  true
+    ;   change_verb(Op, Verb),
+        format(string(Text), '~w changes the world, which is open read-only here: use `semmap ~w FACT` (journaled), or the REPL of a world no one else holds', [Verb, Verb]),
+        throw(kb_refused(Text))
+    ),
+    catch(world_change(Op, M), error(E, C), refuse_change(error(E, C))).
+
+%  A change checked and refused: said as `semmap assert` says it.
+refuse_change(Error) :-
+    kb_message(Error, Message),
+    format(string(Text), '~w (typed goals change the world as `semmap assert` does)', [Message]),
+    throw(kb_refused(Text)).
+
+change_verb(a(_), assert).
+change_verb(asserta(_), assert).
+change_verb(r(_), retract).
+change_verb(ra(_), retract).
+
+world_change(asserta(_), _) :- !,
+    throw(kb_refused("asserta/1 is not journaled (the journal appends): use assertz/1 or `semmap assert FACT`")).
+world_change(a(Fact), M) :- !,
+    check_fact(Fact),
+    functor(Fact, N, A),
+    functor(Head, N, A),
+    (   kb_assertable(Head, Why)
+    ->  format(string(Text), 'cannot assert ~q: ~w', [N/A, Why]),
+        throw(kb_refused(Text))
+    ;   true
+    ),
+    apply_op(a(Fact), M, Done),
+    record_changes(M, Done).
+world_change(r(Pattern), M) :- !,
+    check_callable(Pattern),
+    retract(M:Pattern),
+    class_fact_retract(Pattern, M),
+    record_changes(M, [r(Pattern)]).
+world_change(ra(Pattern), M) :-
+    apply_op(ra(Pattern), M, Done),
+    record_changes(M, Done).
+
+%  library(sandbox) may let a typed goal reach it: it checks each change as
+%  `semmap assert` does, and each one is journaled.
+:- multifile sandbox:safe_primitive/1.
+sandbox:safe_primitive(kbapi:kb_world_change(_, _)).
+
+record_changes(M, Done) :-
+    forall(member(D, Done), assertz(pending_change(M, D))).
+
+%! kb_take_changes(+Module, -Text) is det.
+%
+%  The changes typed goals made to Module since the last call, as the text
+%  of a list of operations for the journal ("[]" for none); forgotten here.
+kb_take_changes(M, Text) :-
+    findall(D, retract(pending_change(M, D)), Done),
+    format(string(Text), '~k', [Done]).
 
 %! kb_apply(+Module, +OpsText, -Applied, -Count) is det.
 %
@@ -59,6 +171,42 @@ kb_apply(M, OpsText, Applied, Count) :-
     ;   E = undo(Undo, Error),
         undo_ops(Undo, M),
         throw(Error)
+    ).
+
+%! kb_replay(+Module, +OpsText, -Applied, -Count) is det.
+%
+%  As kb_apply/4, for a journal record: each operation is first checked as
+%  `semmap assert` checks a fact (no rule, no directive, no derived or
+%  built-in predicate), so a record with a valid checksum but such a fact is
+%  refused rather than applied.
+kb_replay(M, OpsText, Applied, Count) :-
+    term_string(Ops, OpsText),
+    must_be(list, Ops),
+    maplist(check_op, Ops),
+    kb_apply(M, OpsText, Applied, Count).
+
+check_op(a(Fact)) :- !,
+    check_fact(Fact),
+    check_kind(Fact).
+check_op(r(Pattern)) :- !,
+    check_callable(Pattern),
+    check_kind(Pattern).
+check_op(ra(Pattern)) :- !,
+    check_callable(Pattern),
+    check_kind(Pattern).
+check_op(Op) :-
+    throw(error(domain_error(kb_operation, Op), _)).
+
+check_kind(Term) :-
+    functor(Term, N, A),
+    functor(Head, N, A),
+    (   kb_assertable(Head, Why)
+    ->  (   predicate_property(world:Head, exported) -> Kind = derived_predicate
+        ;   predicate_property(system:Head, defined) -> Kind = built_in_procedure
+        ;   Kind = directive
+        ),
+        throw(error(permission_error(modify, Kind, N/A), context(_, Why)))
+    ;   true
     ).
 
 apply_ops([], _, Done, Done).
@@ -156,40 +304,51 @@ check_fact(Fact) :-
 %  predicate is refused: none can come from kb_write_snapshot/2, and each
 %  would change what the schema's rules answer (a rule would run its body).
 kb_load_snapshot(M, File) :-
-    module_property(world, exports(Derived)),
     setup_call_cleanup(
         open(File, read, In, [encoding(utf8)]),
-        load_terms(In, M, Derived),
+        load_terms(In, M, 0, _),
         close(In)).
 
-load_terms(In, M, Derived) :-
+%! kb_load_snapshot_text(+Module, +Text, -Count) is det.
+%
+%  As kb_load_snapshot/2, from the snapshot's text (read by store.py under
+%  its lock, checked against its trailer); Count is how many facts it held.
+kb_load_snapshot_text(M, Text, Count) :-
+    setup_call_cleanup(
+        open_string(Text, In),
+        load_terms(In, M, 0, Count),
+        close(In)).
+
+load_terms(In, M, Count0, Count) :-
     read_term(In, T, [syntax_errors(error)]),
     (   T == end_of_file
-    ->  true
-    ;   load_term(T, M, Derived),
-        load_terms(In, M, Derived)
+    ->  Count = Count0
+    ;   load_term(T, M, Count0, Count1),
+        load_terms(In, M, Count1, Count)
     ).
 
-load_term((:- Directive), M, Derived) :- !,
-    load_directive(Directive, M, Derived).
-load_term(Fact, M, Derived) :-
+%  Each term is checked as `semmap assert` checks a fact: a snapshot holds
+%  facts and dynamic/1 and encoding/1 directives only.
+load_term((:- Directive), M, Count, Count) :- !,
+    load_directive(Directive, M).
+load_term(Fact, M, Count0, Count) :-
     check_fact(Fact),
-    functor(Fact, N, A),
-    not_derived(N/A, Derived),
-    assertz(M:Fact).
+    check_kind(Fact),
+    assertz(M:Fact),
+    Count is Count0 + 1.
 
-load_directive(encoding(_), _, _) :- !.
-load_directive(dynamic(Spec), M, Derived) :- !,
-    forall(spec_pi(Spec, PI), not_derived(PI, Derived)),
+load_directive(encoding(_), _) :- !.
+load_directive(dynamic(Spec), M) :- !,
+    forall(spec_pi(Spec, PI), check_declared(PI)),
     dynamic(M:Spec).
-load_directive(use_module(_), _, _) :- !.
-load_directive(D, _, _) :-
+load_directive(D, _) :-
     throw(error(permission_error(execute, directive, D), _)).
 
-not_derived(PI, Derived) :-
-    (   memberchk(PI, Derived)
-    ->  throw(error(permission_error(modify, derived_predicate, PI), _))
-    ;   true
+check_declared(PI) :-
+    (   PI = N/A, atom(N), integer(A), A >= 0
+    ->  functor(Head, N, A),
+        check_kind(Head)
+    ;   throw(error(type_error(predicate_indicator, PI), _))
     ).
 
 spec_pi(Spec, _) :-
@@ -208,13 +367,21 @@ spec_pi(PI, PI).
 %  Write every dynamic clause of Module to File, readable by plain swipl
 %  after kb/world.pl and by kb_load_snapshot/2.
 kb_write_snapshot(M, File) :-
+    kb_write_snapshot(M, File, _).
+
+%! kb_write_snapshot(+Module, +File, -Count) is det.
+%
+%  As kb_write_snapshot/2; Count is how many facts were written (store.py
+%  puts it in the trailer, see kb/snapshot.py).
+kb_write_snapshot(M, File, Count) :-
     setup_call_cleanup(
         open(File, write, Out, [encoding(utf8)]),
-        write_snapshot(Out, M),
+        write_snapshot(Out, M, Count),
         close(Out)).
 
-write_snapshot(Out, M) :-
+write_snapshot(Out, M, Count) :-
     format(Out, ':- encoding(utf8).~n', []),
+    format(Out, '%  semmap world snapshot, format 2 (ends with a semmap-end line: do not cut it)~n', []),
     format(Out, '%  semmap world snapshot; load with: swipl kb/world.pl world.pl (semmap save first)~n~n', []),
     findall(N/A, world_predicate(M, N, A), PIs0),
     sort(PIs0, PIs),
@@ -226,7 +393,8 @@ write_snapshot(Out, M) :-
                     write_term(Out, H, [ quoted(true), ignore_ops(false),
                                          spacing(next_argument), fullstop(true),
                                          nl(true), quote_non_ascii(true) ]))
-           )).
+           )),
+    aggregate_all(count, (member(N/A, PIs), functor(H, N, A), clause(M:H, true)), Count).
 
 world_predicate(_, N, A) :-
     world:schema_predicate(N, A, _).
@@ -237,25 +405,75 @@ world_predicate(M, N, A) :-
 
 %! kb_solve(+Module, +GoalText, -Bindings, -Texts) is nondet.
 %
-%  Run the goal of GoalText (a user-typed query) in Module.  Bindings is a
-%  list Name=Value of its named variables, Texts the same values written as
-%  the toplevel writes them.
+%  Run the goal of GoalText (a user-typed query) in Module, unsandboxed.
+%  Bindings is a list Name=Value of its named variables, Texts the same
+%  values written as the toplevel writes them.
 kb_solve(M, GoalText, Bindings, Texts) :-
-    read_one_term(GoalText, Goal, [variable_names(Bindings)]),
-    refuse_halt(Goal),
+    kb_solve(M, GoalText, [], Bindings, Texts, _).
+
+%! kb_solve(+Module, +GoalText, +Options, -Bindings, -Texts, -Changes) is nondet.
+%
+%  As kb_solve/4; Changes is the text of the world changes the goal made
+%  until this answer (kb_take_changes/2), for store.py to journal before
+%  the answer is shown.  Options: safe(true) checks the goal with library(sandbox)
+%  first (kb_check_goal/2); token(T) lets kb_interrupt/2 stop this goal;
+%  max_chars(N) refuses (kb_answer_too_large(N)) an answer whose text would
+%  be longer than N characters, before it is built.  Variables whose name
+%  starts with `_` are left out of Bindings and Texts.
+kb_solve(M, GoalText, Options, Bindings, Texts, Changes) :-
+    read_one_term(GoalText, Goal, [variable_names(Names)]),
+    option(token(Token), Options, none),
+    b_setval(kb_running, Token),
+    (   option(safe(true), Options)
+    ->  kb_check_goal(M, Goal)
+    ;   refuse_halt(Goal)
+    ),
+    exclude(hidden_name, Names, Bindings),
     M:Goal,
     (   acyclic_term(Bindings)
     ->  true
     ;   throw(error(representation_error(acyclic_term),
                     context(_, 'an answer is a cyclic term, such as X = f(X), which cannot be shown: ask for a part of it')))
     ),
-    findall(Name=Text,
-            ( member(Name=Value, Bindings),
-              format(string(Text), '~W',
-                     [Value, [quoted(true), portray(true),
-                              spacing(next_argument)]])
-            ),
-            Texts).
+    option(max_chars(Max), Options, inf),
+    answer_texts(Bindings, Max, Texts),
+    (   pending_change(M, _)
+    ->  kb_take_changes(M, Changes)
+    ;   Changes = "[]"
+    ).
+
+hidden_name(Name=_) :-
+    sub_atom(Name, 0, 1, _, '_').
+
+answer_texts([], _, []).
+answer_texts([Name=Value|Bindings], Left, [Name=Text|Texts]) :-
+    Options = [quoted(true), portray(true), spacing(next_argument)],
+    (   Left == inf
+    ->  true
+    ;   Limit is max(0, Left),
+        write_length(Value, _, [max_length(Limit)|Options])
+    ->  true
+    ;   throw(kb_answer_too_large(Left))
+    ),
+    format(string(Text), '~W', [Value, Options]),
+    (   Left == inf
+    ->  Left1 = inf
+    ;   string_length(Text, Length),
+        Left1 is Left - Length
+    ),
+    answer_texts(Bindings, Left1, Texts).
+
+%! kb_interrupt(+Token, +Reason) is det.
+%
+%  Run by thread_signal/2 in the thread of a goal (store.py's watchdog, on a
+%  time limit or Ctrl-C): throw Reason if the goal started with token(Token)
+%  is still running there, else nothing (the signal came too late).
+kb_interrupt(Token, Reason) :-
+    (   nb_current(kb_running, Running),
+        Running == Token
+    ->  throw(Reason)
+    ;   true
+    ).
 
 %  halt/0,1 would end the process that holds the world instead of answering;
 %  the goal positions of the control constructs are looked into too.
@@ -312,6 +530,12 @@ read_one_term(Text, Term, Options) :-
 %! kb_message(+Error, -Text) is det.
 %
 %  The text Prolog prints for Error, on one line.
+kb_message(kb_refused(Text), Text) :- !.
+kb_message(kb_answer_too_large(N), Text) :- !,
+    format(string(Text), 'an answer is longer than the ~D characters allowed: ask for a part of it', [N]).
+kb_message(kb_time_limit(S), Text) :- !,
+    format(string(Text), 'the goal ran longer than its time limit of ~w s', [S]).
+kb_message(kb_interrupted, "interrupted") :- !.
 kb_message(E, Text) :-
     catch(message_to_codes(E, Codes), _, fail), !,
     atom_codes(A, Codes),

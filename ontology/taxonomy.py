@@ -45,6 +45,7 @@ from typing import Any, Iterable, Mapping
 import owlready2
 from owlready2 import AnnotationProperty, Thing, ThingClass, locstr
 
+from kb.files import apply_umask
 from ontology.errors import OntologyError
 from ontology.naming import is_class_name, label_of_name, normalise_phrase, singular_forms
 from ontology.vocabulary import (
@@ -122,6 +123,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     tmp = None
     try:
         fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", suffix=".tmp", dir=path.parent)
+        apply_umask(fd)  # mkstemp makes it 0600: as the user's umask says
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
