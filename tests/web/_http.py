@@ -5,11 +5,12 @@ from __future__ import annotations
 import http.client
 import json
 from pathlib import Path
+from typing import Any
 from urllib.parse import urlsplit
 
 
 def request(url: str, method: str = "GET", path: str = "/", body: bytes | str | None = None,
-            headers: dict[str, str] | None = None) -> tuple[int, dict, bytes]:
+            headers: dict[str, str] | None = None) -> tuple[int, Any, bytes]:
     parts = urlsplit(url)
     conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=30)
     try:
@@ -17,7 +18,7 @@ def request(url: str, method: str = "GET", path: str = "/", body: bytes | str | 
             body = body.encode("utf-8")
         conn.request(method, path, body=body, headers=headers or {})
         r = conn.getresponse()
-        return r.status, dict(r.getheaders()), r.read()
+        return r.status, r.headers, r.read()  # header names in any case, as HTTP says
     finally:
         conn.close()
 

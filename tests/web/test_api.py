@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import json
+import threading
 
 import pytest
 
 from kb.store import WorldKB
 from kb.terms import Compound, Var, term
-from semmap.web import WebError, check_goal, make_server
+from semmap.web import make_server
 
 from tests.web._http import post_json, request, world_bytes
 
@@ -156,26 +157,41 @@ def test_query_box_answers_read_only_goal_when_allowed(live_prolog):
 
 @pytest.mark.parametrize("goal", ["halt", "assertz(area(x))", "retract(area(_))", "shell('ls')",
                                   "G = halt, call(G)", "forall(member(G, [halt]), G)",
-                                  "findall(X, (area(X), halt), L)"])
+                                  "findall(X, (area(X), halt), L)", "exclude(shell, ['touch F'], X)",
+                                  "exclude(retract, [area(phdRoom)], _)", "exclude(halt, [0], _)",
+                                  "system:halt", "not(halt)", "findall(x, (X = halt, X), _)",
+                                  "open('/etc/passwd', read, S)", "consult('/tmp/x.pl')",
+                                  "process_create(path(ls), [], [])", "system:assertz(area(x))"])
 def test_query_box_refuses_goals_that_change_or_leave_the_world(live_prolog, goal):
     before = world_bytes(live_prolog.world)
     status, doc = post_json(live_prolog, "/api/query", {"goal": goal})
-    assert status == 403 and "not allowed" in doc["error"]
+    assert status == 403 and doc["error"].startswith("the Prolog box refused the goal")
     assert world_bytes(live_prolog.world) == before
     assert request(live_prolog.url, path="/api/version")[0] == 200  # still serving
+    status, doc = post_json(live_prolog, "/api/query", {"goal": "area(phdRoom)"})
+    assert status == 200 and doc["answers"] == [{}]  # the world is as it was
 
 
 def test_query_box_stops_a_goal_that_runs_too_long(live_prolog):
     status, doc = post_json(live_prolog, "/api/query", {"goal": "between(1, inf, X), X < 0"})
-    assert status == 400 and "Time limit" in doc["error"]
+    assert status == 400 and "time limit" in doc["error"]
 
 
-def test_check_goal_accepts_meta_predicates_over_world_facts():
-    facts = {("area", 1), ("object", 3)}
-    goal = Compound("setof", (Var("A"), Compound("^", (Var("P"), Compound("object", (Var("A"), Var("P"), Var("_"))))), Var("L")))
-    check_goal(goal, facts)  # no error
-    with pytest.raises(WebError):
-        check_goal(Compound("object", (Var("A"),)), facts)  # object/1 is not a fact
+def test_query_box_time_limit_covers_writing_a_huge_answer_out(live_prolog):
+    status, doc = post_json(live_prolog, "/api/query", {"goal": "length(L, 5000000), msort(L, S)"})
+    assert status == 400 and "stopped the goal" in doc["error"]
+    assert post_json(live_prolog, "/api/query", {"goal": "area(A)"})[0] == 200
+
+
+def test_query_box_shows_at_most_50_answers_and_says_there_are_more(live_prolog):
+    status, doc = post_json(live_prolog, "/api/query", {"goal": "between(1, 1000000, X)"})
+    assert status == 200 and len(doc["answers"]) == 50 and doc["more"]
+    assert doc["answers"][-1] == {"X": 50} and doc["texts"][-1] == {"X": "50"}
+
+
+def test_query_box_answers_infinite_numbers_as_text(live_prolog):
+    status, doc = post_json(live_prolog, "/api/query", {"goal": "X is inf, Y is nan"})
+    assert status == 200 and doc["answers"] == [{"X": "1.0Inf", "Y": "1.5NaN"}]  # as Prolog writes them
 
 
 def test_version_grows_when_the_world_changes_elsewhere(live):
@@ -240,3 +256,26 @@ def test_place_graph_is_served_and_its_places_are_targets(live):
     assert status == 200
     assert doc["robot"]["area"] == "phdRoom" and doc["robot"]["place"] == "office1"
     assert doc["robot"]["pose"][:2] == [3.0, 2.5]
+
+
+def test_reloads_during_saves_show_every_acknowledged_fact_once(live):
+    acknowledged: list[str] = []
+
+    def writer():
+        with WorldKB.open(live.world) as kb:
+            for i in range(30):
+                kb.assert_(term("label", "laboratory", f"lab {i}"))
+                acknowledged.append(f"lab {i}")
+                kb.save()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    try:
+        while thread.is_alive():
+            known = list(acknowledged)  # acknowledged before this request was sent
+            world = json.loads(request(live.url, path="/api/world")[2])
+            labels = next(a for a in world["areas"] if a["name"] == "laboratory")["labels"]
+            assert len(labels) == len(set(labels)), labels  # nothing doubled
+            assert set(known) <= set(labels)  # nothing acknowledged missing
+    finally:
+        thread.join()

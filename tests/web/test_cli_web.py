@@ -59,3 +59,48 @@ def test_serve_prints_its_url_and_answers_there(office):
     finally:
         proc.terminate()
         proc.wait(timeout=20)
+
+
+def _serve(office, *options):
+    proc = subprocess.Popen([sys.executable, "-m", "semmap.cli", "serve", "-w", str(office), "--port", "0", *options],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    return proc, int(line.split(" at ")[1].split()[0].rsplit(":", 1)[1].rstrip("/"))
+
+
+def _status(port: int, host: str) -> int:
+    import http.client
+
+    deadline = time.monotonic() + 20
+    while True:
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=5)
+        try:
+            conn.request("GET", "/api/version", headers={"Host": host})
+            return conn.getresponse().status
+        except OSError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
+        finally:
+            conn.close()
+
+
+def test_serve_on_every_address_answers_allowed_hosts_only(office):
+    proc, port = _serve(office, "--host", "0.0.0.0", "--allow-host", "robot.local")
+    try:
+        assert _status(port, f"robot.local:{port}") == 200
+        assert _status(port, f"localhost:{port}") == 200
+        assert _status(port, f"attacker.example:{port}") == 421
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def test_serve_on_every_address_without_allow_host_says_so(office):
+    proc, port = _serve(office, "--host", "0.0.0.0")
+    try:
+        assert _status(port, f"192.168.1.20:{port}") == 421
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=20)
+    assert "add --allow-host NAME" in err
