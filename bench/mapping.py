@@ -7,8 +7,13 @@
    and <= 10 ms.
 3. A synthetic 4000 x 4000 px map (a grid of rooms with doorways).  Goal: <= 10 s, with
    progress shown on a terminal (quiet when not a tty).
+4. Willow Garage (a real SLAM map, 8 area tags placed as a person would).  Goal: <= 3 s.
+5. Campus-sized maps (:func:`campus`: 20 x 20 rooms, 200 area tags off-centre, no door
+   tags) 1,000 to 10,000 px a side, each built in a fresh process: build time and peak
+   resident memory, and how they grow.  Goal at 10,000 px: <= 60 s and <= 4 GB.
 
-Run from the project root: ``.venv/bin/python bench/mapping.py``.
+Run from the project root: ``.venv/bin/python bench/mapping.py`` (``--campus``: part 5
+alone).
 """
 
 from __future__ import annotations
@@ -90,7 +95,90 @@ def synthetic(size: int = 4000, room_px: int = 200, res: float = 0.05):
     return m, parse_tags({"areas": areas, "objects": []})
 
 
+def campus(size: int, areas: int = 200, res: float = 0.05):
+    """A campus-like map ``size`` px a side: a 20 x 20 grid of rooms with a doorway in
+    every wall, and ``areas`` tags at off-centre points of every other room (what a
+    person standing in the room would tag), no door tags."""
+    rooms = 20
+    room_px = size // rooms
+    img = np.full((size, size), 254, np.uint8)
+    wall = max(3, room_px // 60)
+    door = max(6, int(round(0.9 / res)))
+    for k in range(0, size + 1, room_px):
+        a, b = max(k - wall // 2, 0), min(k + wall - wall // 2, size)
+        img[a:b, :] = 0
+        img[:, a:b] = 0
+    for i in range(rooms):
+        for j in range(rooms):
+            r, c = i * room_px, j * room_px
+            mid = room_px // 2
+            if j > 0:
+                img[r + mid - door // 2:r + mid + door // 2, max(c - wall, 0):c + wall] = 254
+            if i > 0:
+                img[max(r - wall, 0):r + wall, c + mid - door // 2:c + mid + door // 2] = 254
+    m = from_image(img, resolution=res)
+    cells = [(i, j) for i in range(rooms) for j in range(rooms) if (i + j) % 2 == 0][:areas]
+    tags = []
+    for i, j in cells:
+        r = i * room_px + room_px // 3
+        c = j * room_px + (2 * room_px) // 3
+        x, y = m.pixel_to_world(r, c)
+        tags.append({"name": f"r{i}_{j}", "x": round(x, 3), "y": round(y, 3)})
+    return m, parse_tags({"areas": tags, "objects": []})
+
+
+def _peak_mb() -> float:
+    """This process's peak resident memory (VmHWM: unlike ru_maxrss it is not inherited
+    across exec from the parent)."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def one_size(size: int) -> dict:
+    """Build the campus map of ``size`` px a side once: seconds and peak resident MB."""
+    m, tags = campus(size)
+    before = _peak_mb()
+    t = time.perf_counter()
+    sm = build_world_map(m, tags, progress=terminal_progress(label=f"{size}x{size}"))
+    dt = time.perf_counter() - t
+    peak = _peak_mb()
+    empty = sum(1 for a in sm.report.areas if a.m2 <= 0)
+    return {"size": size, "areas": len(tags.areas), "build_s": round(dt, 2),
+            "peak_rss_mb": round(peak, 1), "rss_before_mb": round(before, 1),
+            "empty_areas": empty, "stages_ms": {k: round(v * 1000, 1) for k, v in sm.timings.items()}}
+
+
+def growth(sizes=(1000, 2000, 4000, 7000, 10000)) -> list[dict]:
+    """:func:`one_size` for each size, each in a fresh process (so its peak memory is
+    its own), printed as a table of time and memory growth."""
+    import subprocess
+    rows = []
+    print(f"campus maps (20 x 20 rooms, 200 area tags, no door tags), one fresh process each:")
+    print(f"  {'px a side':>9} {'Mpx':>6} {'build s':>8} {'s/Mpx':>6} {'peak MB':>8} {'MB/Mpx':>7}")
+    for size in sizes:
+        out = subprocess.run([sys.executable, __file__, "--one", str(size)], check=True,
+                             capture_output=True, text=True).stdout.strip().splitlines()[-1]
+        row = json.loads(out)
+        mpx = size * size / 1e6
+        rows.append(row)
+        print(f"  {size:9d} {mpx:6.1f} {row['build_s']:8.2f} {row['build_s'] / mpx:6.3f} "
+              f"{row['peak_rss_mb']:8.0f} {row['peak_rss_mb'] / mpx:7.1f}", flush=True)
+    return rows
+
+
+SIZES = (1000, 2000, 4000, 7000, 10000)
+
+
 def main() -> int:
+    if len(sys.argv) == 3 and sys.argv[1] == "--one":
+        print(json.dumps(one_size(int(sys.argv[2]))))
+        return 0
+    if len(sys.argv) == 2 and sys.argv[1] == "--campus":
+        print(json.dumps({"campus": growth(SIZES)}))
+        return 0
     figures: dict[str, float] = {}
     path = DATA / "rooms" / "office_g.png"
     if not path.is_file():
@@ -152,6 +240,30 @@ def main() -> int:
         figures[f"big_{stage}_ms"] = round(sec * 1000, 1)
     figures.update(big_build_s=round(bt, 3), big_watershed_ms=round(ws_big * 1000, 1),
                    big_over_watershed=round(bt / ws_big, 2))
+
+    # Willow Garage (a real SLAM map) with tags as a person would put them
+    from mapping.occupancy import load_map
+    willow = DATA / "maps" / "willow-2010-02-18-0.10.yaml"
+    if willow.is_file():
+        wm = load_map(willow)
+        wtags = parse_tags({"areas": [
+            {"name": n, "x": x, "y": y} for n, x, y in (
+                ("westCorridor", 9.5, 35.0), ("northCorridor", 35.0, 52.0), ("lab", 17.0, 38.0),
+                ("eastLab", 40.0, 38.0), ("southHall", 30.0, 12.0), ("printerCorner", 37.0, 21.0),
+                ("midCorridor", 32.5, 30.0), ("kitchen", 20.0, 18.0))]})
+        wt = []
+        for _ in range(3):
+            t = time.perf_counter()
+            build_world_map(load_map(willow), wtags)
+            wt.append(time.perf_counter() - t)
+        print(f"willow ({wm.width} x {wm.height} px, 8 area tags): build {min(wt):.2f} s "
+              f"(goal <= 3 s)")
+        figures.update(willow_build_s=round(min(wt), 3))
+
+    # campus-sized maps: time and memory from 1k to 10k px a side
+    rows = growth(SIZES)
+    figures["campus"] = rows
+    print(f"  goal at 10,000 px: <= 60 s and <= 4096 MB")
     print(json.dumps(figures))
     return 0
 

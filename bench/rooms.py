@@ -22,6 +22,7 @@ import argparse
 import json
 import sys
 import time
+import zlib
 from pathlib import Path
 
 import cv2
@@ -34,6 +35,11 @@ from mapping.occupancy import OccupancyMap, from_image  # noqa: E402
 from mapping.rooms import DoorLine, add_seed, build_room_map  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "rooms"
+HELD_OUT = ["Freiburg52_scan", "lab_d_scan", "office_a", "office_d", "office_i"]
+"""Never looked at while developing the rules (every third map of the sorted list from
+the second); the rest is the development split."""
+CLEARANCE_M = 0.3
+"""A random tag stands at least this far from any wall or furniture."""
 MAPS = ["Freiburg101_scan", "Freiburg52_scan", "lab_a_scan", "lab_b_scan", "lab_d_scan",
         "lab_f_scan", "lab_ipa", "office_a", "office_b", "office_c", "office_d", "office_f",
         "office_g", "office_i"]
@@ -149,14 +155,35 @@ def baseline(m: OccupancyMap, seeds, doors: list[DoorLine]) -> tuple[np.ndarray,
     return markers, dt
 
 
-def run(names: list[str], furniture: bool) -> dict:
+def random_tags(m: OccupancyMap, rooms: np.ndarray, seed: int) -> list[tuple[str, float, float]]:
+    """One area tag per GT room at a seeded random free pixel with >= 0.3 m clearance
+    (where a person might stand when naming the room); the most open pixel when the
+    room has none that clear."""
+    rng = np.random.default_rng(seed)
+    clear = cv2.distanceTransform(np.pad(m.free.astype(np.uint8), 1), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    clear *= m.resolution
+    seeds = []
+    for k in range(1, int(rooms.max()) + 1):
+        ys, xs = np.nonzero((rooms == k) & m.free & (clear >= CLEARANCE_M))
+        if ys.size == 0:
+            ys, xs = np.nonzero((rooms == k) & m.free)
+            if ys.size == 0:
+                continue
+            j = int(np.argmax(clear[ys, xs]))
+        else:
+            j = int(rng.integers(ys.size))
+        x, y = m.pixel_to_world(int(ys[j]), int(xs[j]))
+        seeds.append((f"room{k}", x, y))
+    return seeds
+
+
+def run(names: list[str], furniture: bool, placements: list[str]) -> dict:
     variants = [""] + (["_furnitures"] if furniture else [])
     results: dict = {}
     total = len(names) * len(variants)
     done = 0
-    header = (f"{'map':28s} {'rooms':>5s} {'cond':8s} {'recall':>7s} {'prec':>7s} "
-              f"{'ms':>7s} | {'cv2 rec':>7s} {'cv2 prc':>7s} {'cv2 ms':>7s} {'ratio':>6s} | "
-              f"{'ceil':>6s}")
+    header = (f"{'map':28s} {'tags':6s} {'doors':7s} {'recall':>7s} {'prec':>7s} {'ms':>6s} | "
+              f"{'old rec':>7s} {'old prc':>7s} {'old ms':>6s} | {'ceil':>6s}")
     print(header)
     print("-" * len(header))
     for name in names:
@@ -164,45 +191,53 @@ def run(names: list[str], furniture: bool) -> dict:
         for var in variants:
             done += 1
             m = load_plan(name + var)
-            seeds = tags_for(m, rooms)
             lines, _ = doorways(name, m)
             ceiling = recall_ceiling(m, rooms)
-            for cond, doors in (("doors", lines), ("nodoors", [])):
-                build_room_map(m, seeds, doors)  # warm caches (free mask, OpenCV)
-                t0 = time.perf_counter()
-                rm = build_room_map(m, seeds, doors)
-                ours_t = time.perf_counter() - t0
-                rec, prec = scores(rm.labels, rooms)
-                base, base_t = baseline(m, seeds, doors)
-                brec, bprec = scores(base, rooms)
-                key = f"{name}{var}/{cond}"
-                results[key] = {"rooms": int(rooms.max()), "recall": rec, "precision": prec,
-                                "ms": ours_t * 1e3, "cv2_recall": brec, "cv2_precision": bprec,
-                                "cv2_ms": base_t * 1e3, "recall_ceiling": ceiling}
-                print(f"{name + var:28s} {int(rooms.max()):5d} {cond:8s} {rec:7.1%} {prec:7.1%} "
-                      f"{ours_t * 1e3:7.1f} | {brec:7.1%} {bprec:7.1%} {base_t * 1e3:7.1f} "
-                      f"{ours_t / max(base_t, 1e-9):6.2f} | {ceiling:6.1%}", flush=True)
+            for place in placements:
+                seeds = tags_for(m, rooms) if place == "centre" else \
+                    random_tags(m, rooms, zlib.crc32(f"{name}{var}".encode()))
+                for cond, doors in (("doors", lines), ("nodoors", [])):
+                    row = {"rooms": int(rooms.max()), "recall_ceiling": ceiling,
+                           "split": "held-out" if name in HELD_OUT else "dev"}
+                    for method, prefix in (("regions", ""), ("watershed", "old_")):
+                        t0 = time.perf_counter()
+                        rm = build_room_map(m, seeds, doors, method=method)
+                        dt = time.perf_counter() - t0
+                        rec, prec = scores(rm.labels, rooms)
+                        row.update({f"{prefix}recall": rec, f"{prefix}precision": prec,
+                                    f"{prefix}ms": dt * 1e3})
+                    results[f"{name}{var}/{place}/{cond}"] = row
+                    print(f"{name + var:28s} {place:6s} {cond:7s} {row['recall']:7.1%} "
+                          f"{row['precision']:7.1%} {row['ms']:6.0f} | {row['old_recall']:7.1%} "
+                          f"{row['old_precision']:7.1%} {row['old_ms']:6.0f} | {ceiling:6.1%}",
+                          flush=True)
             print(f"  [{done}/{total}] {name}{var} done", file=sys.stderr, flush=True)
     return results
 
 
 def summarise(results: dict) -> dict:
+    """Averages per split, map variant, tag placement and door condition."""
     summary = {}
     print()
-    print(f"{'averages':28s} {'':5s} {'cond':8s} {'recall':>7s} {'prec':>7s} {'ms':>7s} | "
-          f"{'cv2 rec':>7s} {'cv2 prc':>7s} {'cv2 ms':>7s} {'ratio':>6s} | {'ceil':>6s}")
-    for var, label in (("", "plain"), ("_furnitures", "furnitures")):
-        for cond in ("doors", "nodoors"):
-            rows = [v for k, v in results.items()
-                    if k.endswith("/" + cond) and k.split("/")[0].endswith("_furnitures") == bool(var)]
-            if not rows:
-                continue
-            avg = {f: float(np.mean([r[f] for r in rows])) for f in rows[0] if f != "rooms"}
-            summary[f"{label}/{cond}"] = avg
-            print(f"{label:28s} {len(rows):5d} {cond:8s} {avg['recall']:7.1%} "
-                  f"{avg['precision']:7.1%} {avg['ms']:7.1f} | {avg['cv2_recall']:7.1%} "
-                  f"{avg['cv2_precision']:7.1%} {avg['cv2_ms']:7.1f} "
-                  f"{avg['ms'] / max(avg['cv2_ms'], 1e-9):6.2f} | {avg['recall_ceiling']:6.1%}")
+    print(f"{'averages':22s} {'maps':>4s} {'tags':6s} {'doors':7s} {'recall':>7s} {'prec':>7s} "
+          f"{'ms':>6s} | {'old rec':>7s} {'old prc':>7s} {'old ms':>6s} | {'ceil':>6s}")
+    for split in ("dev", "held-out"):
+        for var, label in (("", "plain"), ("_furnitures", "furnitures")):
+            for place in ("centre", "random"):
+                for cond in ("doors", "nodoors"):
+                    rows = [v for k, v in results.items()
+                            if k.endswith(f"/{place}/{cond}") and v["split"] == split
+                            and k.split("/")[0].endswith("_furnitures") == bool(var)]
+                    if not rows:
+                        continue
+                    avg = {f: float(np.mean([r[f] for r in rows]))
+                           for f in rows[0] if f not in ("rooms", "split")}
+                    key = f"{split}/{label}/{place}/{cond}"
+                    summary[key] = avg
+                    print(f"{split + ' ' + label:22s} {len(rows):4d} {place:6s} {cond:7s} "
+                          f"{avg['recall']:7.1%} {avg['precision']:7.1%} {avg['ms']:6.0f} | "
+                          f"{avg['old_recall']:7.1%} {avg['old_precision']:7.1%} "
+                          f"{avg['old_ms']:6.0f} | {avg['recall_ceiling']:6.1%}")
     return summary
 
 
@@ -259,11 +294,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="*", default=MAPS)
     ap.add_argument("--no-furniture", action="store_true")
+    ap.add_argument("--split", choices=("all", "dev", "held-out"), default="all",
+                    help="which maps: the development split, the held-out one, or both")
+    ap.add_argument("--tags", nargs="*", choices=("centre", "random"), default=["centre", "random"])
     args = ap.parse_args()
+    if args.split != "all":
+        args.maps = [n for n in args.maps if (n in HELD_OUT) == (args.split == "held-out")]
     if not DATA.is_dir():
         sys.exit(f"bench/rooms.py: no data folder {DATA}")
     t0 = time.perf_counter()
-    results = run(args.maps, furniture=not args.no_furniture)
+    results = run(args.maps, furniture=not args.no_furniture, placements=args.tags)
     summary = summarise(results)
     inc = incremental() if "office_g" in args.maps else {}
     wall = time.perf_counter() - t0

@@ -24,7 +24,8 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field, replace
-from typing import Callable, TextIO
+from functools import cached_property
+from typing import TYPE_CHECKING, Callable, TextIO
 
 import networkx as nx
 import numpy as np
@@ -38,6 +39,9 @@ from mapping.freespace import DEFAULT_ROBOT_RADIUS, navigable
 from mapping.rooms import DoorLine, RoomMap, add_seed, build_room_map
 from mapping.tags import AreaTag, ObjectTag, Tags, check_tags_on_map
 from mapping.topology import DoorSides, _area_near, build_topology, dynamic_node_id
+
+if TYPE_CHECKING:  # pragma: no cover
+    from mapping.report import BuildReport
 
 __all__ = ["SemanticMap", "Update", "build_world_map", "add_object", "add_area",
            "terminal_progress", "Progress"]
@@ -80,6 +84,13 @@ class SemanticMap:
     navigable: np.ndarray
     robot_radius: float = DEFAULT_ROBOT_RADIUS
     timings: dict[str, float] = field(default_factory=dict)
+
+    @cached_property
+    def report(self) -> "BuildReport":
+        """What the build is unsure of: each area's size and the warnings
+        (:func:`mapping.report.build_report`)."""
+        from mapping.report import build_report
+        return build_report(self)
 
     def dynamic_node(self, area: str | None) -> str | None:
         """The id of ``area``'s dynamic node, or None."""

@@ -108,25 +108,31 @@ class CellMap:
 
 
 def _band_stats(m: OccupancyMap, grid: Grid, rooms: RoomMap) -> tuple[np.ndarray, np.ndarray]:
-    """(area label per grid cell by majority, has-free-pixel per grid cell)."""
+    """(area label per grid cell by majority, has-free-pixel per grid cell).
+
+    One row band of cells at a time, so the work arrays stay the size of a band (a map
+    of 10^8 px would otherwise need several int64 images of its size).
+    """
     ni, nj = grid.shape
     rb, cb = grid.row_bounds, grid.col_bounds
-    sub_l = rooms.labels[rb[0]:rb[-1], cb[0]:cb[-1]]
-    sub_f = m.free[rb[0]:rb[-1], cb[0]:cb[-1]]
-    ri = np.repeat(np.arange(ni, dtype=np.int64), np.diff(rb))
     ci = np.repeat(np.arange(nj, dtype=np.int64), np.diff(cb))
-    idx = ri[:, None] * nj + ci[None, :]
-    ncell = ni * nj
-    has_free = np.bincount(idx[sub_f], minlength=ncell).reshape(ni, nj) > 0
     nlab = len(rooms.names) + 1
-    lab_mask = sub_l > 0
-    if not lab_mask.any():
-        return np.zeros((ni, nj), np.int32), has_free
-    counts = np.bincount(idx[lab_mask] * nlab + sub_l[lab_mask], minlength=ncell * nlab)
-    counts = counts.reshape(ncell, nlab)
-    best = counts.argmax(axis=1).astype(np.int32)   # ties: the lower label
-    best[counts.max(axis=1) == 0] = 0
-    return best.reshape(ni, nj), has_free
+    has_free = np.zeros((ni, nj), bool)
+    best = np.zeros((ni, nj), np.int32)
+    for i in range(ni):
+        sub_l = rooms.labels[rb[i]:rb[i + 1], cb[0]:cb[-1]]
+        sub_f = m.free[rb[i]:rb[i + 1], cb[0]:cb[-1]]
+        cols = np.broadcast_to(ci, sub_l.shape)
+        has_free[i] = np.bincount(cols[sub_f], minlength=nj) > 0
+        lab_mask = sub_l > 0
+        if not lab_mask.any():
+            continue
+        counts = np.bincount(cols[lab_mask] * nlab + sub_l[lab_mask], minlength=nj * nlab)
+        counts = counts.reshape(nj, nlab)
+        row = counts.argmax(axis=1).astype(np.int32)   # ties: the lower label
+        row[counts.max(axis=1) == 0] = 0
+        best[i] = row
+    return best, has_free
 
 
 def cells_of_object(obj: ObjectTag, m: OccupancyMap, grid: Grid) -> tuple[tuple[int, int], ...]:

@@ -17,8 +17,13 @@ Each pixel's value ``v`` (the mean of its colour channels) becomes, as map_serve
 for a fully transparent pixel), and ``v`` itself in raw mode.
 
 Image row 0 is the *top* of the map; the origin is the lower-left pixel, so world y grows
-upwards while rows grow downwards (the row flip). The origin's yaw is kept but, as in
-map_server and move_base, not applied to the pixel <-> world conversion.
+upwards while rows grow downwards (the row flip). A non-zero origin yaw is refused with a
+message (map_server and move_base ignore it, which would place a rotated map wrongly).
+Unknown yaml keys are ignored, as map_server ignores them, and listed in
+:attr:`OccupancyMap.notes`. A binary PGM with maxval < 255 is scaled as map_server's
+loader scales it. An image whose header claims (or that decodes to) more than
+:data:`MAX_PIXELS` pixels is refused before it is allocated. :func:`save_map` keeps the
+original image file (its bytes, format and channels) when the map was read from one.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from __future__ import annotations
 import enum
 import math
 import os
+import re
 import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -37,8 +43,9 @@ import numpy as np
 import yaml
 
 from kb.errors import SemmapError
+from kb.files import apply_umask
 
-__all__ = ["MapError", "Mode", "OccupancyMap", "load_map", "save_map", "from_image"]
+__all__ = ["MapError", "Mode", "OccupancyMap", "load_map", "save_map", "from_image", "MAX_PIXELS"]
 
 
 class MapError(SemmapError):
@@ -67,7 +74,16 @@ def _occupancy_from_grey(
     mode: Mode,
     transparent: np.ndarray | None = None,
 ) -> np.ndarray:
-    """map_server's per-pixel rule on a grey (float or uint8) image; see the module doc."""
+    """map_server's per-pixel rule on a grey (float or uint8) image; see the module doc.
+
+    A uint8 image (without a transparency mask) goes through a 256-entry table of the
+    same rule: the same values, without float images of the map's size (800 MB each on
+    a map of 10^8 px).
+    """
+    if grey.dtype == np.uint8 and transparent is None:
+        table = _occupancy_from_grey(np.arange(256, dtype=np.float64), negate,
+                                     occupied_thresh, free_thresh, mode)
+        return cv2.LUT(grey, table.view(np.uint8)).view(np.int8)
     v = grey.astype(np.float64)
     if negate:
         v = 255.0 - v
@@ -106,6 +122,7 @@ class OccupancyMap:
         free_thresh: probability below which a pixel is free.
         mode: how values become occupancy (:class:`Mode`).
         image_path: the image file this map was read from, if any.
+        notes: what loading it ignored (unknown yaml fields), for the user to read.
 
     Examples:
         >>> import numpy as np
@@ -127,6 +144,7 @@ class OccupancyMap:
     mode: Mode = Mode.TRINARY
     image_path: Path | None = None
     _exact_occupancy: np.ndarray | None = field(default=None, repr=False)
+    notes: tuple[str, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
         where = str(self.image_path) if self.image_path else "map"
@@ -251,14 +269,64 @@ def _parse_mode(v: Any, where: str) -> Mode:
         raise MapError(f"{where}: mode must be one of trinary, scale, raw; got {v!r}") from None
 
 
+MAX_PIXELS = 150_000_000
+"""The largest map image read (about 12,000 x 12,000 px): a header claiming more, or an
+image that decodes to more, is refused before gigabytes are allocated."""
+
+_PNM_TOKEN = re.compile(rb"(?:\s|#[^\n]*\n)*(\S+)")
+
+
+def _pnm_header(data: bytes) -> tuple[bytes, int, int, int] | None:
+    """(magic, width, height, maxval) of a PNM image (``P1``..``P6``), or None."""
+    if len(data) < 2 or data[:1] != b"P" or data[1:2] not in b"123456":
+        return None
+    pos, vals = 2, []
+    want = 2 if data[1:2] in b"14" else 3
+    while len(vals) < want:
+        m = _PNM_TOKEN.match(data, pos)
+        if m is None or not m.group(1).isdigit():
+            return None
+        vals.append(int(m.group(1)))
+        pos = m.end()
+    return data[:2], vals[0], vals[1], (vals[2] if want == 3 else 1)
+
+
+def _claimed_size(data: bytes) -> tuple[int, int] | None:
+    """(width, height) an image's header claims, for PNM and PNG; None for others."""
+    pnm = _pnm_header(data[:4096])
+    if pnm is not None:
+        return pnm[1], pnm[2]
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) >= 24 and data[12:16] == b"IHDR":
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    return None
+
+
+def _check_pixels(w: int, h: int, path: Path, where: str, what: str) -> None:
+    if w * h > MAX_PIXELS:
+        raise MapError(f"{where}: image {path} {what} {w} x {h} px, more than the "
+                       f"{MAX_PIXELS:,} px a map may have; crop or downsample it")
+
+
 def _read_image(path: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
-    """(the 8-bit pixels, (H, W) or (H, W, C); the alpha == 0 mask, or None without alpha)."""
+    """(the 8-bit pixels, (H, W) or (H, W, C); the alpha == 0 mask, or None without alpha).
+
+    A binary PGM whose maxval is below 255 is scaled to 0..255 as map_server's image
+    loader (SDL_image) scales it: ``v * 255 // maxval``.
+    """
     if not path.is_file():
         raise MapError(f"{where}: image file {path} does not exist")
     data = np.fromfile(str(path), dtype=np.uint8)
+    head = data[:4096].tobytes()
+    claimed = _claimed_size(head)
+    if claimed is not None:
+        _check_pixels(*claimed, path, where, "claims")
     img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
     if img is None:
         raise MapError(f"{where}: image {path} is not a readable image")
+    _check_pixels(img.shape[1], img.shape[0], path, where, "decodes to")
+    pnm = _pnm_header(head)
+    if pnm is not None and pnm[0] in (b"P5", b"P6") and 0 < pnm[3] < 255 and img.dtype == np.uint8:
+        img = np.minimum(img.astype(np.uint16) * 255 // pnm[3], 255).astype(np.uint8)
     if img.dtype == np.uint16:  # a 16-bit image: keep its high byte (8-bit semantics)
         img = (img >> 8).astype(np.uint8)
     if img.dtype != np.uint8:
@@ -298,9 +366,10 @@ def load_map(yaml_path: str | os.PathLike) -> OccupancyMap:
     if not isinstance(doc, dict):
         raise MapError(f"{where}: must be a YAML mapping with image, resolution, origin, ...; "
                        f"got {type(doc).__name__}")
-    unknown = sorted(str(k) for k in doc if k not in _KNOWN_KEYS)
-    if unknown:
-        raise MapError(f"{where}: unknown field {unknown[0]!r} (known: {', '.join(sorted(_KNOWN_KEYS))})")
+    # map_server ignores the keys it does not know: so do we, but say so.
+    notes = tuple(f"{where}: unknown field {str(k)!r} ignored (known: "
+                  f"{', '.join(sorted(_KNOWN_KEYS))})" for k in sorted(map(str, doc))
+                  if k not in _KNOWN_KEYS)
     for key in ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"):
         if key not in doc:
             raise MapError(f"{where}: missing field {key!r}")
@@ -309,6 +378,10 @@ def load_map(yaml_path: str | os.PathLike) -> OccupancyMap:
         raise MapError(f"{where}: image must be a file name, got {image_name!r}")
     _check_resolution(doc["resolution"], where)
     origin = _check_origin(doc["origin"], where)
+    if abs(math.remainder(origin[2], 2 * math.pi)) > 1e-9:
+        raise MapError(f"{where}: origin yaw {origin[2]!r} is not 0: semmap does not rotate "
+                       f"maps (map_server and move_base ignore the yaw, so the map would be "
+                       f"placed wrongly); rotate the image and set the yaw to 0")
     negate = _parse_negate(doc["negate"], where)
     occ_t, free_t = doc["occupied_thresh"], doc["free_thresh"]
     _check_thresholds(occ_t, free_t, where)
@@ -331,12 +404,13 @@ def load_map(yaml_path: str | os.PathLike) -> OccupancyMap:
     return OccupancyMap(
         image=grey, resolution=float(doc["resolution"]), origin=origin, negate=negate,
         occupied_thresh=float(occ_t), free_thresh=float(free_t), mode=mode,
-        image_path=image_path, _exact_occupancy=exact,
+        image_path=image_path, _exact_occupancy=exact, notes=notes,
     )
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
     fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=f".{path.name}.", suffix=".tmp")
+    apply_umask(fd)  # mkstemp makes it 0600: as the user's umask says
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -351,23 +425,36 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
-def save_map(m: OccupancyMap, yaml_path: str | os.PathLike, image_name: str | None = None) -> None:
-    """Write ``m`` as a map_server map: the yaml and a binary PGM (P5) beside it.
+def save_map(m: OccupancyMap, yaml_path: str | os.PathLike, image_name: str | None = None,
+             *, keep_original: bool = True) -> str:
+    """Write ``m`` as a map_server map: the yaml and its image beside it.
 
-    Each file is written to a temporary file, fsync'd and renamed, so a reader never sees
-    a half-written map. The image is written first, so the yaml never names a missing one.
+    When ``m`` was read from an image file (and ``keep_original``), that file's bytes are
+    copied unchanged, under ``image_name`` with the original's suffix, so nothing of it is
+    lost (an RGBA scale-mode map keeps its alpha, a PGM its maxval); otherwise the grey
+    image is written as a binary PGM (P5). Each file is written to a temporary file,
+    fsync'd and renamed, so a reader never sees a half-written map. The image is written
+    first, so the yaml never names a missing one.
 
     Args:
         m: the map.
         yaml_path: where to write the yaml.
         image_name: the image's file name in the yaml's folder (default: yaml stem + .pgm).
+        keep_original: copy the image file the map was read from, when there is one.
+
+    Returns:
+        The file name of the image written.
     """
     ypath = Path(yaml_path)
     name = image_name or (ypath.stem + ".pgm")
     if Path(name).name != name:
         raise MapError(f"{ypath}: image_name must be a plain file name, got {name!r}")
-    header = f"P5\n{m.width} {m.height}\n255\n".encode("ascii")
-    if name.lower().endswith(".pgm"):
+    src = m.image_path
+    if keep_original and src is not None and Path(src).is_file():
+        name = Path(name).stem + Path(src).suffix.lower()
+        img_bytes = Path(src).read_bytes()
+    elif name.lower().endswith(".pgm"):
+        header = f"P5\n{m.width} {m.height}\n255\n".encode("ascii")
         img_bytes = header + np.ascontiguousarray(m.image).tobytes()
     else:
         ok, buf = cv2.imencode(Path(name).suffix or ".png", m.image)
@@ -385,6 +472,7 @@ def save_map(m: OccupancyMap, yaml_path: str | os.PathLike, image_name: str | No
     }
     _atomic_write(ypath.parent / name, img_bytes)
     _atomic_write(ypath, yaml.safe_dump(doc, sort_keys=False).encode("utf-8"))
+    return name
 
 
 def from_image(

@@ -1,12 +1,15 @@
-"""Routes between grounded targets: topological nodes and behaviours, plus a metric path.
+"""Routes between grounded targets: a path along the floor, and the paper's behaviours.
 
-A target is an area (its dynamic node), an object (its approach pose, reached from the
-dynamic node of its area) or a pose ``(x, y)`` / ``(x, y, theta)`` (reached from the
-dynamic node of the area it lies in).  The topological route is the shortest path in the
-topological graph (edge weight = Euclidean length); each step carries the behaviour of
-the edge it takes (``navigate`` or ``cross_door(Door)``).  Between consecutive waypoints
-the metric path is an 8-connected A* on the occupancy grid shrunk by the robot's radius
-(unknown space counts as obstacle), so no path passes a wall or a closed door line.
+A target is an area (its dynamic node), an object (its approach pose) or a pose
+``(x, y)`` / ``(x, y, theta)``.  The route follows the floor: the shortest free way on
+the occupancy grid shrunk by the robot's radius (8-connected A*, unknown space counts as
+obstacle) decides which doors it crosses; its waypoints are the static nodes in front of
+those doors, each step carrying the paper's behaviour (``navigate``, ``cross_door(D)``),
+and the metric path runs A* from waypoint to waypoint.  It no longer passes through the
+centre node of every room on the way (what the shortest path in the topological graph
+did, up to 4.8x the walkable distance), and it is never longer than the shortest free way
+by more than the detours to the doors' static nodes.  ``plan_route(..., metric=False)``
+still gives the topological plan alone (the graph's shortest path).
 """
 
 from __future__ import annotations
@@ -96,11 +99,102 @@ def _target(sm: "SemanticMap", target) -> tuple[str, tuple[float, float, float],
 def plan_route(sm: "SemanticMap", source, target, *, metric: bool = True) -> Route:
     """The route from ``source`` to ``target`` (names of areas, objects or nodes, or poses).
 
+    The driven path follows the floor: the shortest free way for the robot (A* on the
+    free space shrunk by its radius) decides which doors the route crosses; the route's
+    waypoints are the static nodes in front of each of those doors (``navigate`` to the
+    near one, ``cross_door(D)`` to the far one), the dynamic node of each area entered
+    through an untagged opening (at the point where the way enters it), and the target;
+    the metric path is A* from waypoint to waypoint through the doors' static nodes
+    only, never by way of a room's centre node it does not need.
+
+    Args:
+        metric: when False, only the topological plan (shortest path in the graph, as
+            the paper's node/behaviour list), without a metric path.
+
     Raises:
         NoRouteError: a target that is not known, or not joined to the other.
     """
     sname, spose, snode = _target(sm, source)
     tname, tpose, tnode = _target(sm, target)
+    if not metric:
+        return Route(tuple(_graph_waypoints(sm, source, target, sname, spose, snode,
+                                            tname, tpose, tnode)))
+    direct = metric_path(sm.map, sm.navigable, spose[:2], tpose[:2])
+    last = tnode if (tnode is not None and _node_pose(sm, tnode) == tpose) else tname
+    wps = [Waypoint(sname, spose, "start")] + _along(sm, direct, snode, tnode)
+    if wps[-1].pose != tpose or len(wps) == 1:
+        wps.append(Waypoint(last, tpose, "navigate"))
+    anchors = [w.pose[:2] for w in wps if w.name in sm.topology and
+               sm.topology.nodes[w.name].get("kind") == "static"]
+    stops = [spose[:2]] + anchors + [tpose[:2]]
+    path: list[tuple[float, float]] = []
+    for a, b in zip(stops[:-1], stops[1:]):
+        seg = metric_path(sm.map, sm.navigable, a, b)
+        path.extend(seg[1:] if path else seg)
+    length = sum(math.dist(p, q) for p, q in zip(path[:-1], path[1:]))
+    return Route(tuple(wps), tuple(path), round(length, 3))
+
+
+def _node_pose(sm: "SemanticMap", node: str) -> tuple[float, float, float]:
+    a = sm.topology.nodes[node]
+    return (a["x"], a["y"], a["theta"])
+
+
+def _crossing(p: tuple[float, float], q: tuple[float, float], a: tuple[float, float],
+              b: tuple[float, float]) -> bool:
+    """Whether segment p-q crosses segment a-b (touching counts)."""
+    def side(u, v, w) -> float:
+        return (v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0])
+    d1, d2 = side(a, b, p), side(a, b, q)
+    d3, d4 = side(p, q, a), side(p, q, b)
+    return d1 * d2 <= 0 and d3 * d4 <= 0 and not (d1 == d2 == 0)
+
+
+def _static_on_side(sm: "SemanticMap", door: str, point: tuple[float, float]) -> str | None:
+    """The static node of ``door`` on the side of ``point`` (None when there is none)."""
+    obj = sm.tags.object(door)
+    if obj is None:
+        return None
+    nx_, ny_ = math.cos(obj.theta), math.sin(obj.theta)
+    want = (point[0] - obj.x) * nx_ + (point[1] - obj.y) * ny_
+    for nid, a in sm.topology.nodes(data=True):
+        if a.get("kind") == "static" and a.get("door") == door:
+            if ((a["x"] - obj.x) * nx_ + (a["y"] - obj.y) * ny_) * want > 0:
+                return nid
+    return None
+
+
+def _along(sm: "SemanticMap", path: list[tuple[float, float]], snode: str | None,
+           tnode: str | None) -> list[Waypoint]:
+    """The waypoints met along ``path``: the static nodes of each door it crosses, and
+    each area it enters through an untagged opening (at the point of entry)."""
+    out: list[Waypoint] = []
+    lines = sm.door_lines
+    area_of = sm.area_of
+    current = area_of(*path[0]) if path else None
+    for p, q in zip(path[:-1], path[1:]):
+        door = next((d for d in lines if _crossing(p, q, d.p0, d.p1)), None)
+        if door is not None:
+            near, far = _static_on_side(sm, door.name, p), _static_on_side(sm, door.name, q)
+            if near is not None and far is not None:
+                out.append(Waypoint(near, _node_pose(sm, near), "navigate"))
+                out.append(Waypoint(far, _node_pose(sm, far), f"cross_door({door.name})"))
+                current = sm.topology.nodes[far].get("area") or current
+                continue
+        a = area_of(*q)
+        if a is not None and a != current:
+            current = a
+            crossed_door = out and out[-1].behaviour.startswith("cross_door") and \
+                sm.topology.nodes[out[-1].name].get("area") == a
+            dyn = sm.dynamic_node(a)
+            if dyn is not None and not crossed_door and dyn != tnode:
+                out.append(Waypoint(dyn, (q[0], q[1], math.atan2(q[1] - p[1], q[0] - p[0])),
+                                    "navigate"))
+    return out
+
+
+def _graph_waypoints(sm, source, target, sname, spose, snode, tname, tpose, tnode) -> list[Waypoint]:
+    """The topological plan alone: the shortest path in the graph (Euclidean weights)."""
     wps = [Waypoint(sname, spose, "start")]
     if snode is not None and tnode is not None and snode != tnode:
         try:
@@ -126,11 +220,4 @@ def plan_route(sm: "SemanticMap", source, target, *, metric: bool = True) -> Rou
         prev = n
     if len(wps) == 1 or wps[-1].pose != tpose:
         wps.append(Waypoint(tname, tpose, "navigate"))
-    if not metric:
-        return Route(tuple(wps))
-    path: list[tuple[float, float]] = []
-    for a, b in zip(wps[:-1], wps[1:]):
-        seg = metric_path(sm.map, sm.navigable, a.pose[:2], b.pose[:2])
-        path.extend(seg[1:] if path else seg)
-    length = sum(math.dist(p, q) for p, q in zip(path[:-1], path[1:]))
-    return Route(tuple(wps), tuple(path), round(length, 3))
+    return wps

@@ -1,25 +1,22 @@
 """The Room Map Builder (paper 000, sec. III-A): areas of the metric map from area tags.
 
-A wall line is drawn across each tagged door; then a marker watershed, seeded by the area
-tags, splits the free space into areas. Free space that no tag can reach belongs to no
-area (label 0).
-
-The watershed floods the *negated distance transform* of the free space, so where two
-areas meet the boundary lies at the narrowest passage between their tags (a doorway, even
-one nobody tagged), not half-way between the tags as a plain flood would put it. It runs
-as one ``cv2.watershed`` call: OpenCV floods by the largest channel difference between
-4-neighbours, so an image whose first channel holds the altitude on the black squares of
-a checkerboard and the second channel on the white squares gives each edge the weight
-``max(alt(p), alt(q))``, and flooding those edge weights is flooding the altitude.
+A wall line is drawn across each tagged door; then the free space is split into areas,
+one per area tag, by :mod:`mapping.regions`: basins of clearance merged into regions
+where no neck divides them; each tag takes the region it stands in, wherever in it it
+stands (near a wall, in a corner, in a doorway); a region holding several tags is split
+between them at the narrowest passage or half-way; untagged regions join the area they
+reach by the widest way. Free space that no tag can reach (another piece between walls
+and door lines) belongs to no area (label 0). ``method="watershed"`` keeps the earlier
+method (a watershed of the negated clearance seeded at the tags' pixels) as the
+benchmark's baseline.
 
 Door convention (shared with the object handler): a door's pose ``(x, y, theta)`` has
 ``theta`` the direction the door FACES (the normal of its leaf, the way one walks through
 it); the wall line runs perpendicular to ``theta`` through ``(x, y)``, of length the
 door's width plus :data:`DOOR_MARGIN` at each end, so that it reaches the jambs.
 
-Incremental update: :func:`add_seed` adds one area tag to a built :class:`RoomMap` by
-re-flooding only the connected piece of free space (between walls and door lines) that
-holds the new tag; a piece without tags so far is just filled.
+Incremental update: :func:`add_seed` adds one area tag to a built :class:`RoomMap`,
+reusing its basins (they do not depend on the tags); only their assignment runs again.
 """
 
 from __future__ import annotations
@@ -32,6 +29,7 @@ import cv2
 import numpy as np
 
 from mapping.occupancy import MapError, OccupancyMap
+from mapping.regions import Assignment, Basins, assign, basins, flood
 
 __all__ = [
     "DOOR_MARGIN",
@@ -47,9 +45,6 @@ DOOR_MARGIN = 0.10
 
 _ALT_SCALE_M = 0.0125
 """Metres of clearance per altitude step (255 steps cover ~3.2 m of clearance)."""
-
-_SENTINEL = np.int32(2**31 - 1)
-"""Watershed marker of the walls away from free space (never an area label)."""
 
 Point = tuple[float, float]
 Progress = Callable[[str, float], None]
@@ -116,17 +111,27 @@ class RoomMap:
         seeds: the (row, col) pixel of each seed, in label order.
 
     The remaining fields are the work :func:`add_seed` reuses (the free space with the
-    door lines drawn in, its connected pieces and the flooding altitude); treat them as
-    private.
+    door lines drawn in, its basins of clearance) and what the build reports (the
+    regions the tags stand in); use :attr:`assignment` for the latter.
     """
 
     labels: np.ndarray
     names: list[str]
     seeds: list[tuple[int, int]] = field(default_factory=list)
     _free: np.ndarray | None = field(default=None, repr=False)
-    _pieces: np.ndarray | None = field(default=None, repr=False)
-    _piece_boxes: np.ndarray | None = field(default=None, repr=False)
-    _altitude: np.ndarray | None = field(default=None, repr=False)
+    _basins: Basins | None = field(default=None, repr=False)
+    _assignment: Assignment | None = field(default=None, repr=False)
+
+    @property
+    def assignment(self) -> Assignment | None:
+        """The regions each tag stands in, their sizes and clearances (None for a room
+        map made by the earlier watershed method)."""
+        return self._assignment
+
+    @property
+    def basins(self) -> Basins | None:
+        """The tag-independent basins of clearance (None for the watershed method)."""
+        return self._basins
 
     def area_at(self, row: int, col: int) -> str | None:
         """The area of pixel (row, col), or None (no area, or off the map)."""
@@ -216,88 +221,19 @@ def _altitude(free: np.ndarray, resolution: float) -> np.ndarray:
     return alt
 
 
-def _watershed(alt: np.ndarray, free: np.ndarray, markers: np.ndarray) -> np.ndarray:
-    """Flood ``alt`` from ``markers`` (int32, in place) and return it.
-
-    Walls not touching free space are marked with a sentinel label so the flood never
-    visits them; a one-pixel ring of unmarked wall around the free space floods last
-    (altitude 255), after every reachable free pixel.
-    """
-    h, w = alt.shape
-    wall = free == 0
-    ring = cv2.dilate(free, np.ones((3, 3), np.uint8)).astype(bool) & wall
-    markers[wall & ~ring] = _SENTINEL
-    img = np.zeros((h, w, 3), np.uint8)
-    black = ((np.arange(h)[:, None] + np.arange(w)[None, :]) & 1).astype(bool)
-    img[:, :, 0] = np.where(black, alt, 0)
-    img[:, :, 1] = np.where(black, 0, alt)
-    cv2.watershed(img, markers)
-    return markers
-
-
-def _fill_boundaries(labels: np.ndarray, pid: np.ndarray) -> None:
-    """Give each watershed boundary pixel (-1) with ``pid > 0`` a neighbour's label.
-
-    Only neighbours of the same piece (same ``pid``) count, so the result does not depend
-    on what else was flooded in the same call.
-    """
-    rows, cols = np.nonzero((labels < 0) & (pid > 0))
-    if rows.size == 0:
-        return
-    h, w = labels.shape
-    own = pid[rows, cols]
-    best = np.zeros(rows.size, np.int32)
-    for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0), (-1, -1), (-1, 1), (1, -1), (1, 1)):
-        rr = np.clip(rows + dr, 0, h - 1)
-        cc = np.clip(cols + dc, 0, w - 1)
-        nb = labels[rr, cc]
-        ok = (nb > 0) & (pid[rr, cc] == own) & (best == 0)
-        best[ok] = nb[ok]
-    labels[rows, cols] = best
-
-
 def _flood_pieces(alt: np.ndarray, pieces: np.ndarray, chosen: Sequence[int],
                   box: tuple[int, int, int, int], seeds: Sequence[tuple[int, int]],
                   seed_labels: Sequence[int], labels: np.ndarray) -> None:
-    """Flood the pieces ``chosen`` (inside ``box`` = x, y, w, h) from their seeds.
-
-    Writes the result into ``labels`` on the pixels of those pieces only.
-    """
+    """Flood the pieces ``chosen`` (inside ``box`` = x, y, w, h) from their seed pixels,
+    writing the result into ``labels`` on the pixels of those pieces only."""
     x0, y0, bw, bh = box
     r0, c0, r1, c1 = y0, x0, y0 + bh, x0 + bw
-    sub_pieces = pieces[r0:r1, c0:c1]
-    if len(chosen) == 1:
-        inside = sub_pieces == chosen[0]
-    else:
-        inside = np.isin(sub_pieces, np.asarray(chosen, np.int32))
-    sub_out = labels[r0:r1, c0:c1]
-    if len(seeds) == 1:
-        sub_out[inside] = seed_labels[0]
-        return
-    # One pixel of padding: cv2.watershed makes the image's outer frame a boundary.
-    inside_p = np.pad(inside, 1)
-    pid_p = np.pad(np.where(inside, sub_pieces, 0), 1)
-    alt_p = np.pad(alt[r0:r1, c0:c1], 1, constant_values=255)
-    alt_p[~inside_p] = 255
-    markers = np.zeros(inside_p.shape, np.int32)
+    inside = np.isin(pieces[r0:r1, c0:c1], np.asarray(chosen, np.int32))
+    markers = np.zeros(inside.shape, np.int32)
     for (r, c), lab in zip(seeds, seed_labels):
-        markers[r - r0 + 1, c - c0 + 1] = lab
-    free_p = inside_p.astype(np.uint8)
-    _watershed(alt_p, free_p, markers)
-    _fill_boundaries(markers, pid_p)
-    # A boundary pixel (-1) does not pass the flood on: free space behind a one-pixel
-    # passage whose pixel became a boundary is reached only by the wall sentinel. Flood
-    # it again from the labels around it (the filled boundary pixel now among them).
-    for _ in range(8):
-        stray = inside_p & ((markers <= 0) | (markers == _SENTINEL))
-        if not stray.any():
-            break
-        markers[stray] = 0
-        markers[~inside_p] = 0
-        _watershed(alt_p, free_p, markers)
-        _fill_boundaries(markers, pid_p)
-    markers[inside_p & (markers == _SENTINEL)] = 0
-    sub_out[inside] = np.maximum(markers[1:-1, 1:-1][inside], 0)
+        markers[r - r0, c - c0] = lab
+    part = flood(alt[r0:r1, c0:c1], inside, markers)
+    labels[r0:r1, c0:c1][inside] = part[inside]
 
 
 def _union_box(stats: np.ndarray, chosen: Iterable[int]) -> tuple[int, int, int, int]:
@@ -315,6 +251,7 @@ def build_room_map(
     *,
     door_mask: np.ndarray | None = None,
     progress: Progress | None = None,
+    method: str = "regions",
 ) -> RoomMap:
     """Split the free space of ``m`` into areas, one per area tag.
 
@@ -325,6 +262,8 @@ def build_room_map(
         door_mask: optional bool (H, W) of extra pixels to treat as wall (doorways known
             as pixels rather than lines).
         progress: called as ``progress(stage, fraction_done)`` between stages.
+        method: ``"regions"`` (default, see the module doc) or ``"watershed"`` (the
+            earlier method, kept as a baseline).
 
     Returns:
         The :class:`RoomMap`; every free pixel a tag can reach (without crossing a wall
@@ -353,7 +292,29 @@ def build_room_map(
         free[dm.astype(bool)] = 0
     names, pixels = _seed_pixels(m, seeds, free)
     report("doors drawn", 0.1)
+    if method == "watershed":
+        return _build_watershed(m, free, names, pixels, report)
+    if method != "regions":
+        raise MapError(f"room map: method must be 'regions' or 'watershed', got {method!r}")
+    b = basins(free, m.resolution, m.free & (free == 0))
+    report("basins of clearance", 0.7)
+    return _from_basins(b, free, names, pixels, report)
 
+
+def _from_basins(b: Basins, free: np.ndarray, names: list[str], pixels: list[tuple[int, int]],
+                 report: Progress) -> RoomMap:
+    a = assign(b, pixels)
+    labels = a.labels
+    labels[free == 0] = 0
+    report("done", 1.0)
+    return RoomMap(labels=labels, names=names, seeds=pixels, _free=free, _basins=b,
+                   _assignment=a)
+
+
+def _build_watershed(m: OccupancyMap, free: np.ndarray, names: list[str],
+                     pixels: list[tuple[int, int]], report: Progress) -> RoomMap:
+    """The earlier method (kept as the benchmark's baseline): a watershed of the negated
+    clearance seeded by the tags' pixels."""
     n, pieces, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4,
                                                            ltype=cv2.CV_32S)
     report("free space split into pieces", 0.25)
@@ -374,8 +335,6 @@ def build_room_map(
     if multi:
         big = sum(int(stats[p, cv2.CC_STAT_AREA]) for p in multi)
         if big > 0.3 * free.size:
-            # Most of the map in shared pieces: one watershed over them all is cheaper
-            # than one per piece (and gives the same labels: pieces never interact).
             groups = [multi]
         else:
             groups = [[p] for p in multi]
@@ -386,33 +345,29 @@ def build_room_map(
             report("watershed", 0.5 + 0.5 * (k + 1) / len(groups))
     labels[free == 0] = 0
     report("done", 1.0)
-    return RoomMap(labels=labels, names=names, seeds=pixels, _free=free, _pieces=pieces,
-                   _piece_boxes=stats[:, :4].copy(), _altitude=alt)
+    return RoomMap(labels=labels, names=names, seeds=pixels, _free=free)
 
 
 def add_seed(rm: RoomMap, m: OccupancyMap, name: str, x: float, y: float, *,
              copy: bool = True) -> RoomMap:
-    """``rm`` with one more area tag, re-flooding only the piece of free space it is in.
+    """``rm`` with one more area tag, reusing the basins of clearance of the build.
 
-    The piece is the connected free space (between walls and door lines) holding the tag:
-    if no tag was in it, it becomes the new area outright; otherwise only that piece is
-    flooded again from all its tags. The result equals :func:`build_room_map` with the
-    tag appended to the seeds. Its cost is that of the piece, not of the map: a room
-    closed by walls and door lines costs a few milliseconds even on a large map, while
-    on a map without door lines (one piece) it is one watershed of the whole map.
+    The basins do not depend on the tags, so only their assignment to the tags (a
+    union-find over the basins' adjacency, plus a flat flood of a basin that now holds
+    two tags) runs again. The result equals :func:`build_room_map` with the tag appended
+    to the seeds.
 
     Args:
         rm: a room map made by :func:`build_room_map` or :func:`add_seed` on ``m``.
         m: the occupancy map ``rm`` was built from.
         name, x, y: the new area tag (metres, map frame).
-        copy: when False, ``rm.labels`` is updated in place and shared with the result
-            (saves copying the whole label image; ``rm`` must not be used afterwards).
+        copy: kept for callers of the earlier API; the labels are always new.
 
     Raises:
         MapError: as :func:`build_room_map` for the new tag; a room map without its
             reusable work (not made by :func:`build_room_map`).
     """
-    if rm._free is None or rm._pieces is None or rm._altitude is None or rm._piece_boxes is None:
+    if rm._free is None or rm._basins is None:
         raise MapError("room map: cannot add a tag to a room map not made by build_room_map")
     if rm.labels.shape != (m.height, m.width):
         raise MapError(f"room map: shape {rm.labels.shape} differs from the map's "
@@ -423,12 +378,5 @@ def add_seed(rm: RoomMap, m: OccupancyMap, name: str, x: float, y: float, *,
     if (r, c) in rm.seeds:
         other = rm.names[rm.seeds.index((r, c))]
         raise MapError(f"area tag {name!r}: on the same pixel as area tag {other!r}")
-    piece = int(rm._pieces[r, c])
-    labels = rm.labels.copy() if copy else rm.labels
-    seeds = rm.seeds + [(r, c)]
-    in_piece = [i for i, (sr, sc) in enumerate(seeds) if rm._pieces[sr, sc] == piece]
-    box = tuple(int(v) for v in rm._piece_boxes[piece])
-    _flood_pieces(rm._altitude, rm._pieces, [piece], box,
-                  [seeds[i] for i in in_piece], [i + 1 for i in in_piece], labels)
-    return RoomMap(labels=labels, names=rm.names + [new_name], seeds=seeds, _free=rm._free,
-                   _pieces=rm._pieces, _piece_boxes=rm._piece_boxes, _altitude=rm._altitude)
+    return _from_basins(rm._basins, rm._free, rm.names + [new_name], rm.seeds + [(r, c)],
+                        lambda stage, frac: None)

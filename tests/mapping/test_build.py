@@ -81,3 +81,67 @@ def test_progress_reports_reach_completion():
     seen = []
     build_world_map(m, tags, progress=lambda stage, f: seen.append(f))
     assert seen[-1] == 1.0 and seen == sorted(seen)
+
+
+# ------------------------------------------------------------------ the build report
+def _two_rooms_with(areas, objects=()):
+    from mapping.tags import parse_tags
+    from ._maps import two_rooms
+    return build_world_map(two_rooms(), parse_tags({"areas": areas, "objects": list(objects)}))
+
+
+def test_report_gives_each_area_its_size_in_square_metres():
+    sm = _two_rooms_with([{"name": "west", "x": 2.0, "y": 2.5}, {"name": "east", "x": 8.0, "y": 2.5}],
+                         [{"name": "door1", "type": "Door", "x": 5.0, "y": 2.5, "theta": 0.0,
+                           "size": [0.9, 0.2, 2.0]}])
+    sizes = {a.name: a.m2 for a in sm.report.areas}
+    # Each room: 4.75 m x 4.7 m of free space (walls 0.15 m, the doorway's free pixels
+    # split by the door line).
+    assert sizes["west"] == pytest.approx(4.75 * 4.7, abs=0.3)
+    assert sizes["east"] == pytest.approx(4.75 * 4.7, abs=0.3)
+    assert not [w for w in sm.report.warnings if w.kind in ("tiny", "shared", "door")]
+
+
+def test_a_door_facing_along_its_wall_is_named_not_silently_dropped():
+    sm = _two_rooms_with([{"name": "west", "x": 2.0, "y": 2.5}, {"name": "east", "x": 8.0, "y": 2.5}],
+                         [{"name": "door1", "type": "Door", "x": 5.0, "y": 2.5, "theta": 1.5708,
+                           "size": [0.9, 0.2, 2.0]}])
+    doors = [w for w in sm.report.warnings if w.kind == "door"]
+    assert len(doors) == 1 and doors[0].names == ("door1",)
+    assert "runs along its wall" in doors[0].message and "turn it by 90 degrees" in doors[0].message
+
+
+def test_two_tags_in_one_room_are_warned_about_and_both_keep_space():
+    sm = _two_rooms_with([{"name": "a", "x": 1.0, "y": 1.0}, {"name": "b", "x": 4.0, "y": 4.0},
+                          {"name": "east", "x": 8.0, "y": 2.5}])
+    shared = [w for w in sm.report.warnings if w.kind == "shared"]
+    assert [set(w.names) for w in shared] == [{"a", "b"}]
+    sizes = {a.name: a.m2 for a in sm.report.areas}
+    assert sizes["a"] > 5.0 and sizes["b"] > 5.0 and sizes["east"] > 20.0
+
+
+def test_a_tag_against_a_wall_keeps_its_whole_room_and_is_warned_about():
+    # 0.1 m from the west wall's face, where a seeded watershed left it a few pixels.
+    sm = _two_rooms_with([{"name": "west", "x": 0.22, "y": 0.3}, {"name": "east", "x": 8.0, "y": 2.5}])
+    sizes = {a.name: a.m2 for a in sm.report.areas}
+    assert sizes["west"] == pytest.approx(sizes["east"], rel=0.05)
+    assert any(w.kind == "wall" and w.names == ("west",) for w in sm.report.warnings)
+
+
+def test_an_area_cut_off_from_every_other_is_built_and_warned_about():
+    from mapping.tags import parse_tags
+    from ._maps import two_rooms
+    sm = build_world_map(two_rooms(door_open=False), parse_tags(
+        {"areas": [{"name": "west", "x": 2.0, "y": 2.5}, {"name": "east", "x": 8.0, "y": 2.5}]}))
+    cut = {w.names[0] for w in sm.report.warnings if w.kind == "isolated"}
+    assert cut == {"west", "east"}
+
+
+def test_a_map_with_no_free_space_is_built_with_a_warning_naming_it():
+    import numpy as np
+    from mapping.occupancy import from_image
+    from mapping.tags import parse_tags
+    sm = build_world_map(from_image(np.zeros((50, 60), np.uint8), resolution=0.05),
+                         parse_tags({"areas": [], "objects": []}))
+    assert [w.kind for w in sm.report.warnings] == ["no_free_space"]
+    assert sm.report.non_empty == 0

@@ -71,9 +71,10 @@ def test_rebuilding_gives_the_same_world(tmp_path):
     ex = EXAMPLES / "home"
     args = ["build", "-w", str(w), str(ex / "map.yaml"), str(ex / "tags.yaml")]
     main(args)
-    first = (w / "world.pl").read_text()
+    facts = lambda: (w / "world.pl").read_text().rsplit("% semmap-end", 1)[0]  # noqa: E731 (the trailer's journal number moves on)
+    first = facts()
     main(args)
-    assert (w / "world.pl").read_text() == first
+    assert facts() == first
 
 
 def test_render_writes_readable_pngs_and_a_route(tmp_path, capsys):
@@ -102,3 +103,39 @@ def test_init_example_gives_a_built_world_with_its_scene(tmp_path):
         assert kb.query_one(term("in_area", "sofa1", Var("A")))["A"] == "livingRoom"
         assert len(kb.query(term("object", Var("O"), Var("P"), Var("Q")))) == 40
         assert not kb.ask(term("object", "fireplace1", Var("P"), Var("Q")))  # the tour tags it
+
+
+def test_build_json_reports_areas_and_warnings_and_stderr_names_them(tmp_path, capsys):
+    from mapping.occupancy import save_map
+    from ._maps import two_rooms
+    w = _new_world(tmp_path)
+    save_map(two_rooms(), tmp_path / "m.yaml")
+    doc = {"areas": [{"name": "a", "x": 1.0, "y": 1.0}, {"name": "b", "x": 4.0, "y": 4.0},
+                     {"name": "east", "x": 8.0, "y": 2.5}],
+           "objects": [{"name": "door1", "type": "Door", "x": 5.0, "y": 2.5, "theta": 1.5708,
+                        "size": [0.9, 0.2, 2.0]}]}
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(doc))
+    assert main(["build", "-w", str(w), str(tmp_path / "m.yaml"), str(tmp_path / "t.yaml"), "--json"]) == 0
+    out, err = capsys.readouterr()
+    report = json.loads(out)
+    assert [a["name"] for a in report["areas"]] == ["a", "b", "east"]
+    assert all(a["m2"] > 5.0 for a in report["areas"])
+    kinds = {w["kind"]: w["names"] for w in report["warnings"]}
+    assert kinds["shared"] == ["a", "b"] and kinds["door"] == ["door1"]
+    assert "warning: areas 'a', 'b' stand in one region" in err
+    assert "warning: door 'door1' closes nothing" in err
+    # the summary line (without --json) counts areas that hold space, and the warnings
+    assert main(["build", "-w", str(w), str(tmp_path / "m.yaml"), str(tmp_path / "t.yaml")]) == 0
+    assert "3 areas, 1 objects" in capsys.readouterr().out
+
+
+def test_build_warns_of_an_unknown_map_field_and_builds(tmp_path, capsys):
+    w = _new_world(tmp_path)
+    ex = EXAMPLES / "office"
+    for name in ("map.pgm", "tags.yaml"):
+        shutil.copyfile(ex / name, tmp_path / name)
+    doc = yaml.safe_load((ex / "map.yaml").read_text())
+    doc["map_frame"] = "map"
+    (tmp_path / "map.yaml").write_text(yaml.safe_dump(doc))
+    assert main(["build", "-w", str(w), str(tmp_path / "map.yaml"), str(tmp_path / "tags.yaml")]) == 0
+    assert "unknown field 'map_frame' ignored" in capsys.readouterr().err

@@ -151,13 +151,82 @@ def test_occupancy_layers_are_read_only():
     ("occupied_thresh", 1.5, "occupied_thresh"),
     ("free_thresh", 0.9, "free_thresh"),
     ("mode", "fuzzy", "mode"),
-    ("colour", "red", "unknown field 'colour'"),
+    ("origin", [0.0, 0.0, 0.5], "origin yaw 0.5 is not 0"),
 ])
 def test_malformed_map_raises_map_error_naming_the_field(tmp_path, field, value, needle):
     path = _write_map(tmp_path, np.full((3, 3), 255, np.uint8), **{field: value})
     with pytest.raises(MapError, match=needle) as info:
         load_map(path)
     assert str(path) in str(info.value)
+
+
+def test_unknown_yaml_field_is_ignored_and_noted_as_map_server_does(tmp_path):
+    m = load_map(_write_map(tmp_path, np.full((3, 3), 255, np.uint8), colour="red",
+                            origin=[0.0, 0.0, 2 * math.pi]))
+    assert m.free.all()
+    assert len(m.notes) == 1 and "unknown field 'colour' ignored" in m.notes[0]
+
+
+def test_pgm_with_maxval_below_255_is_scaled_as_map_server_scales_it(tmp_path):
+    # map_server's loader (SDL_image) scales v to v * 255 // maxval: 100 -> white (free),
+    # 50 -> 127 (p = 0.502: unknown), 0 -> black (occupied).
+    (tmp_path / "m.pgm").write_bytes(b"P5\n3 1\n100\n" + bytes([100, 50, 0]))
+    doc = {"image": "m.pgm", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "negate": 0,
+           "occupied_thresh": 0.65, "free_thresh": 0.196}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(doc))
+    m = load_map(tmp_path / "m.yaml")
+    assert m.image.tolist() == [[255, 127, 0]]
+    assert m.occupancy.tolist() == [[0, -1, 100]]
+
+
+@pytest.mark.parametrize("header", [b"P5\n50000 50000\n255\n", b"P2\n50000 50000\n255\n0\n"])
+def test_a_header_claiming_a_huge_image_is_refused_before_decoding(tmp_path, header):
+    (tmp_path / "m.pgm").write_bytes(header + bytes(64))
+    doc = {"image": "m.pgm", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "negate": 0,
+           "occupied_thresh": 0.65, "free_thresh": 0.196}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(MapError, match=r"claims 50000 x 50000 px"):
+        load_map(tmp_path / "m.yaml")
+
+
+def test_a_small_png_that_decodes_to_a_huge_image_is_refused(tmp_path):
+    import zlib
+    w = h = 20000
+    raw = zlib.compress(b"".join(b"\x00" + bytes(w) for _ in range(8)), 9)  # a valid start
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return (len(body).to_bytes(4, "big") + kind + body
+                + zlib.crc32(kind + body).to_bytes(4, "big"))
+
+    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", w.to_bytes(4, "big") + h.to_bytes(4, "big")
+                                         + bytes([8, 0, 0, 0, 0]))
+           + chunk(b"IDAT", raw) + chunk(b"IEND", b""))
+    assert len(png) < 100_000
+    path = tmp_path / "plan.png"
+    path.write_bytes(png)
+    with pytest.raises(MapError, match=r"20000 x 20000 px, more than"):
+        from_image(path)
+
+
+def test_saved_map_keeps_the_original_image_and_mode(tmp_path):
+    rgba = np.zeros((4, 5, 4), np.uint8)
+    rgba[..., :3] = 200
+    rgba[..., 3] = 255
+    rgba[0, 0, 3] = 0                    # fully transparent: unknown in scale mode
+    rgba[1, 1, :3] = 120                 # between the thresholds: a scaled value
+    cv2.imwrite(str(tmp_path / "m.png"), rgba)
+    doc = {"image": "m.png", "resolution": 0.05, "origin": [1.0, 2.0, 0.0], "negate": 0,
+           "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "scale"}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(doc))
+    m = load_map(tmp_path / "m.yaml")
+    out = tmp_path / "world"
+    out.mkdir()
+    assert save_map(m, out / "map.yaml", image_name="map.pgm") == "map.png"
+    assert (out / "map.png").read_bytes() == (tmp_path / "m.png").read_bytes()
+    back = load_map(out / "map.yaml")
+    assert back.mode is Mode.SCALE
+    assert np.array_equal(back.occupancy, m.occupancy)
+    assert back.occupancy[0, 0] == -1 and 0 < back.occupancy[1, 1] < 100
 
 
 def test_missing_image_file_raises_map_error_naming_it(tmp_path):

@@ -53,3 +53,36 @@ def test_route_to_an_object_ends_at_its_approach_pose():
 def test_unknown_target_is_an_error():
     with pytest.raises(NoRouteError, match="unknown target 'kitchen'"):
         plan_route(two_rooms_map(), "west", "kitchen")
+
+
+def _geodesic(sm, a, b):
+    import math
+    pa, pb = (sm.topology.nodes[sm.dynamic_node(n)] for n in (a, b))
+    path = metric_path(sm.map, sm.navigable, (pa["x"], pa["y"]), (pb["x"], pb["y"]))
+    return sum(math.dist(p, q) for p, q in zip(path[:-1], path[1:]))
+
+
+def test_route_follows_the_floor_not_the_corridor_centre_node():
+    # "go to the lab" from the phd room: 25.1 m by way of the corridor's centre node
+    # before; the floor between them is about 13 m.
+    _, _, sm = example("office")
+    r = plan_route(sm, "phdRoom", "laboratory")
+    assert r.length <= 1.2 * _geodesic(sm, "phdRoom", "laboratory")
+    assert "corridor_node" not in [w.name for w in r.waypoints]
+    assert r.behaviours == ["navigate", "cross_door(door1)", "navigate", "cross_door(door2)",
+                            "navigate"]
+
+
+def test_every_route_of_the_office_is_within_1_2x_the_geodesic():
+    _, _, sm = example("office")
+    names = [a.name for a in sm.tags.areas]
+    for a in names:
+        for b in names:
+            if a != b:
+                assert plan_route(sm, a, b).length <= 1.2 * _geodesic(sm, a, b) + 1e-6, (a, b)
+
+
+def test_the_graph_plan_alone_is_still_the_topological_shortest_path():
+    _, _, sm = example("office")
+    r = plan_route(sm, "phdRoom", "laboratory", metric=False)
+    assert r.path == () and "corridor_node" in [w.name for w in r.waypoints]
