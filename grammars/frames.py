@@ -22,6 +22,7 @@ from typing import Any, Callable, Iterable
 
 from lark import Token, Transformer, Tree, v_args
 
+from grammars.vocabulary import COLOURS, MATERIALS, PERSON_WORDS, ROOM_WORDS, STATES, attribute_of
 from kb.errors import SemmapError
 
 __all__ = [
@@ -35,6 +36,8 @@ __all__ = [
     "MotionFrames",
     "CategorizationFrames",
     "ConfirmationFrames",
+    "QuestionFrames",
+    "QUESTION_FRAMES",
 ]
 
 
@@ -76,6 +79,17 @@ class FrameName(enum.Enum):
     RELEASING = "RELEASING"  #: drop the vase
     ATTACHING = "ATTACHING"  #: connect to the pc
     PERCEPTION_ACTIVE = "PERCEPTION_ACTIVE"  #: look at me
+    MANIPULATION = "MANIPULATION"  #: squeeze the ball, rub the table (FrameNet Manipulation)
+    # questions and facts about the map (the question set; statements of the categorization set)
+    EXISTENCE = "EXISTENCE"  #: is there a printer? which rooms are there?
+    QUANTITY = "QUANTITY"  #: how many desks are there?
+    STATE_OF_ENTITY = "STATE_OF_ENTITY"  #: is the window open? / the heater is on
+    COLOR = "COLOR"  #: what colour is the sofa? / the chair is green
+    SUBSTANCE = "SUBSTANCE"  #: what is the cabinet made of? / the cabinet is made of wood
+    DIMENSION = "DIMENSION"  #: how big is the table?
+    TYPE = "TYPE"  #: what kind of thing is the whiteboard?
+    DISTANCE = "DISTANCE"  #: how far is the lab? (not a FrameNet frame: see docs/language.md)
+    ADJACENCY = "ADJACENCY"  #: which rooms are connected to the corridor?
 
 
 #: Frames a wheeled base carries out (DESIGN.md's first language table).
@@ -84,6 +98,12 @@ ROBOT_FRAMES = frozenset({
     FrameName.STOP, FrameName.RESUME, FrameName.INSPECTING, FrameName.LOCATING,
     FrameName.ARRIVING, FrameName.CATEGORIZATION, FrameName.BEING_LOCATED,
     FrameName.CONFIRMATION,
+})
+
+#: Frames only a question or a statement of a fact gives (never a command).
+QUESTION_FRAMES = frozenset({
+    FrameName.EXISTENCE, FrameName.QUANTITY, FrameName.STATE_OF_ENTITY, FrameName.COLOR,
+    FrameName.SUBSTANCE, FrameName.DIMENSION, FrameName.TYPE, FrameName.DISTANCE, FrameName.ADJACENCY,
 })
 
 
@@ -98,6 +118,8 @@ class Frame:
         text: the whole utterance the frame came from.
         proposed: True for a frame the fallback guessed (no grammar accepted
             the utterance): the robot asks the user to confirm it before acting.
+        question: True for a frame the user asks about ("where is the printer?"):
+            the robot answers it from the KB, never acts on it or takes it for a fact.
     """
 
     name: FrameName
@@ -105,6 +127,7 @@ class Frame:
     lexical_unit: str = ""
     text: str = ""
     proposed: bool = False
+    question: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, FrameName):
@@ -135,6 +158,8 @@ class Frame:
         }
         if self.proposed:
             out["proposed"] = True
+        if self.question:
+            out["question"] = True
         return out
 
 
@@ -193,6 +218,9 @@ _ELEMENT_RULES = {
     "category": "CATEGORY", "answer": "ANSWER", "state_word": "STATE_WORD",
     "rel_pron": "REL_PRON", "unwanted_entity": "UNWANTED_ENTITY", "reason": "REASON",
     "search_object": "SEARCH_OBJECT", "let_us": "LET_US",
+    "entity": "ENTITY", "place": "PLACE", "individuals": "INDIVIDUALS", "item": "ITEM", "wh": "WH",
+    "state": "STATE", "substance": "SUBSTANCE", "dimension": "DIMENSION", "figure": "FIGURE",
+    "locus": "LOCUS",
 }
 
 #: head words of a CONTAINER_PORTAL (closed by closing it) rather than a CONTAINING_OBJECT
@@ -354,6 +382,24 @@ def _renamed(frame: Frame, name_of: Callable[[str, str], str], name: FrameName |
                  frame.lexical_unit, frame.text)
 
 
+#: a relative clause in a span: "the closet | that is in the bedroom"
+_RELATIVE_CLAUSE = re.compile(r"\s+(?:that|which|who)\s+(?:is|are|'s|was|were)\b.*$", re.IGNORECASE)
+
+
+def _cut_relative(frames: list[Frame], element: str) -> list[Frame]:
+    """``frames`` whose head frame's ``element`` stops before its relative clause.
+
+    HuRIC (and FrameNet) annotate the device of CHANGE_OPERATIONAL_STATE and the ground
+    of INSPECTING without the clause ("inspect the closet | that is in the bedroom"),
+    which is a BEING_LOCATED frame of its own; the themes of BRINGING, TAKING and
+    LOCATING keep it.
+    """
+    head = frames[0]
+    cut = tuple((n, _RELATIVE_CLAUSE.sub("", span) if n == element else span) for n, span in head.elements)
+    frames[0] = Frame(head.name, cut, head.lexical_unit, head.text)
+    return frames
+
+
 def _frame_method(name: FrameName, rename: dict | None = None):
     def method(self: FrameBuilder, children: list) -> list[Frame]:
         return self.frame(name, children, rename)
@@ -409,13 +455,20 @@ class MotionFrames(FrameBuilder):
                 return "GROUND" if sought or span.split()[0].lower() in _HEAD_END else "SOUGHT_ENTITY"
             frames[0] = _renamed(head, name_of)
         return frames
-    change_operational_state = _frame_method(FrameName.CHANGE_OPERATIONAL_STATE)
+    def change_operational_state(self, children: list) -> list[Frame]:
+        """A CHANGE_OPERATIONAL_STATE frame; its DEVICE stops before a relative clause."""
+        return _cut_relative(self.frame(FrameName.CHANGE_OPERATIONAL_STATE, children), "DEVICE")
+
     giving = _frame_method(FrameName.GIVING)
     releasing = _frame_method(FrameName.RELEASING)
     attaching = _frame_method(FrameName.ATTACHING)
     perception_active = _frame_method(FrameName.PERCEPTION_ACTIVE)
+    manipulation = _frame_method(FrameName.MANIPULATION)
+    motion_manner = _frame_method(FrameName.MOTION)
 
-    inspecting = _frame_method(FrameName.INSPECTING)
+    def inspecting(self, children: list) -> list[Frame]:
+        """An INSPECTING frame; its GROUND stops before a relative clause."""
+        return _cut_relative(self.frame(FrameName.INSPECTING, children), "GROUND")
 
     @v_args(meta=True)
     def ground_state(self, meta: Any, children: list) -> list[_Element]:
@@ -475,11 +528,45 @@ class MotionFrames(FrameBuilder):
         return Frames(out, unknown)
 
 
+def fact_frame(frame: Frame, *, question: bool = False) -> Frame:
+    """A frame of ENTITY + STATE (or SUBSTANCE) named by its word: COLOR for a colour,
+    SUBSTANCE for a material, STATE_OF_ENTITY for a state; a statement whose word is none
+    of these is a CATEGORIZATION ("this is kitchen"), a question keeps STATE_OF_ENTITY.
+
+    Examples:
+        >>> f = Frame(FrameName.STATE_OF_ENTITY, (("ENTITY", "the chair"), ("STATE", "green")), "is")
+        >>> fact_frame(f).name.value, dict(fact_frame(f).elements)
+        ('COLOR', {'ENTITY': 'the chair', 'COLOR': 'green'})
+    """
+    entity = frame.get("ENTITY") or ""
+    if frame.get("SUBSTANCE") is not None:
+        return Frame(FrameName.SUBSTANCE, (("ENTITY", entity), ("SUBSTANCE", frame.get("SUBSTANCE"))),
+                     frame.lexical_unit, frame.text, question=question)
+    word = frame.get("STATE") or ""
+    low = word.lower()
+    if low in COLOURS:
+        return Frame(FrameName.COLOR, (("ENTITY", entity), ("COLOR", word)), frame.lexical_unit, frame.text,
+                     question=question)
+    if low in MATERIALS:
+        return Frame(FrameName.SUBSTANCE, (("ENTITY", entity), ("SUBSTANCE", word)), frame.lexical_unit,
+                     frame.text, question=question)
+    if low in STATES or question:
+        return Frame(FrameName.STATE_OF_ENTITY, (("ENTITY", entity), ("STATE", word)), frame.lexical_unit,
+                     frame.text, question=question)
+    return Frame(FrameName.CATEGORIZATION, (("ITEM", entity), ("CATEGORY", word)), frame.lexical_unit, frame.text)
+
+
 class CategorizationFrames(FrameBuilder):
     """Transformer of the categorization grammar set."""
 
     def categorization(self, children: list) -> list[Frame]:
         return self.copula_frame(FrameName.CATEGORIZATION, children, "ITEM")
+
+    def state_statement(self, children: list) -> list[Frame]:
+        """A fact about a thing: "the heater is on" (STATE_OF_ENTITY), "the chair is green" (COLOR)."""
+        frames = self.copula_frame(FrameName.STATE_OF_ENTITY, children, "ENTITY")
+        frames[0] = fact_frame(frames[0])
+        return frames
 
 
     @v_args(meta=True)

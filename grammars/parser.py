@@ -48,6 +48,7 @@ from grammars.frames import (
     ParseError,
 )
 from grammars.fallback import propose as _propose
+from grammars.question_frames import QuestionFrames
 from grammars.words import Context, split_clitics
 
 __all__ = ["Context", "Parser", "parse", "propose", "default_parser", "split_clitics", "MAX_LENGTH",
@@ -83,7 +84,31 @@ _SETS: dict[Context, tuple[tuple[str, ...], type[FrameBuilder]]] = {
     Context.MOTION: (("common.lark", "manipulation.lark", "motion.lark"), MotionFrames),
     Context.CATEGORIZATION: (("common.lark", "categorization.lark"), CategorizationFrames),
     Context.CONFIRMATION: (("common.lark", "confirmation.lark"), ConfirmationFrames),
+    Context.QUESTION: (("common.lark", "question.lark"), QuestionFrames),
 }
+
+#: how a question starts ("where is ...", "is there ...", "can you tell me ...", "do you
+#: know ..."): such text, or text ending with "?", is tried with the question set first,
+#: other text with it last
+_QUESTION_START = re.compile(
+    r"^\W*(?:(?:robot|hey|hi|so|ok|okay|um|uh|well|and|sorry|excuse\s+me)\b[\s,]*)*"
+    r"(?:where|what|what's|whats|which|who|how|is|are|does|do|list|name|any\s+idea|(?:in|inside)\s+(?:which|what)"
+    r"|(?:(?:can|could|would|will)\s+you\s+)?(?:tell|show)\s+(?:me|us)|i\s+wonder|i'?d\s+like\s+to\s+know)\b",
+    re.IGNORECASE)
+
+
+def _question_order(text: str, order: list[Context]) -> list[Context]:
+    """``order`` with the question set first for text that reads as a question, else last.
+
+    Right after a robot question (the confirmation set first) an answer still comes first.
+    """
+    rest = [c for c in order if c is not Context.QUESTION]
+    asks = text.rstrip().endswith("?") or _QUESTION_START.match(text) is not None
+    if not asks:
+        return rest + [Context.QUESTION]
+    if rest and rest[0] is Context.CONFIRMATION:
+        return rest[:1] + [Context.QUESTION] + rest[1:]
+    return [Context.QUESTION] + rest
 
 
 def _grammar_text(files: tuple[str, ...]) -> str:
@@ -281,6 +306,7 @@ class Parser:
             raise ParseError(f"utterance too long ({len(text)} characters, at most {MAX_LENGTH})", text, MAX_LENGTH)
         order = [ctx] if ctx else []
         order += [c for c in Context if c is not ctx]
+        order = _question_order(text, order)
         errors: list[tuple[Context, UnexpectedInput]] = []
         deferred: list[Frame] = []
         for c in order:

@@ -62,6 +62,7 @@ class Context(enum.Enum):
     MOTION = "motion"  #: commands: motion, following, turning, finding, ... and manipulation
     CONFIRMATION = "confirmation"  #: answers: "yes", "no, it is in the lab"
     CATEGORIZATION = "categorization"  #: tagging: "this is the emergency door"
+    QUESTION = "question"  #: questions about the map: "where is the printer?", "how many desks are there?"
 
     @classmethod
     def of(cls, value: "Context | str | None") -> "Context | None":
@@ -73,3 +74,4 @@ class Context(enum.Enum):
         except ValueError:
             names = ", ".join(c.value for c in cls)
             raise ParseError(f"unknown context {value!r}: use one of {names}") from None
+

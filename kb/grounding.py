@@ -44,6 +44,10 @@ __all__ = [
     "AmbiguousReferent",
     "ground",
     "ground_phrase",
+    "resolve",
+    "class_of_phrase",
+    "instances",
+    "name_of",
     "domain_hint",
     "normalise_phrase",
     "class_phrase",
@@ -79,6 +83,8 @@ class Action(enum.Enum):
     BEING_LOCATED = "BEING_LOCATED"  #: the user says where something is
     CONFIRM = "CONFIRM"  #: an answer to the robot's question
     UNSUPPORTED = "UNSUPPORTED"  #: a manipulation frame a wheeled base cannot carry out
+    ANSWER = "ANSWER"  #: a question about the map, answered from the KB (semmap.questions)
+    STATE = "STATE"  #: a fact the user states about a known thing ("the heater is on")
 
 
 _ACTIONS = {
@@ -293,11 +299,10 @@ def _classes(kb: Any) -> dict[str, str]:
         c = a["C"]
         if isinstance(c, str) and c not in classes:
             classes[c] = class_phrase(c)
-    for c in list(classes):
-        for a in kb.query(term("label", c, Var("P"))):
-            p = getattr(a["P"], "value", a["P"])
-            if isinstance(p, str):
-                classes[c] = normalise_phrase(p)
+    # one query for every label (not one a class): a class's own label wins over its name
+    for s, p in _all_labels(kb):
+        if s in classes:
+            classes[s] = normalise_phrase(p)
     return classes
 
 
@@ -375,11 +380,50 @@ def ground_phrase(kb: Any, phrase: str) -> _Found:
                 cls = _class_of_phrase(kb, head)
                 heads = _instances(kb, cls) if cls else []
             inside = [s for s in heads if any(kb.ask(term("located_in", s, a)) for a in areas)]
+            if not inside:
+                # "the door of the lab": a door is in the corridor, but it is the lab's door
+                inside = [s for s in heads if any(kb.ask(term("door_between", s, a, Var("_B"))) or
+                                                  kb.ask(term("door_between", s, Var("_A"), a)) for a in areas)]
             return _Found(inside if inside else [], cls, areas[0])
     cls = _class_of_phrase(kb, base)
     if cls:
         return _Found(_instances(kb, cls), cls)
     return found
+
+
+def class_of_phrase(kb: Any, phrase: str) -> str | None:
+    """The class a phrase names ("desks", "a coffee machine" -> Desk, CoffeeMachine), or None."""
+    return _class_of_phrase(kb, phrase)
+
+
+def instances(kb: Any, cls: str) -> list[str]:
+    """The world's objects and areas that are ``cls`` (through ``isa/2``), not its subclasses."""
+    return [s for s in _instances(kb, cls) if kb.ask(term("instance_of", s, Var("_C")))]
+
+
+def name_of(kb: Any, symbol: str) -> str:
+    """How the robot names a symbol: its label, else its words ("phd room", "desk")."""
+    return _name(kb, symbol)
+
+
+def resolve(kb: Any, frame: Frame, element: str, action: Action = Action.ANSWER, *,
+            need_pose: bool = False) -> Referent | Grounding:
+    """One element of ``frame`` -> its Referent, or the Grounding whose question asks about it.
+
+    The clarification dialogue of every command: several candidates -> "Which window:
+    ...?", none -> the nearest label or the domain's hint.
+    """
+    return _resolve(kb, frame, action, element, need_pose=need_pose)
+
+
+def singular(phrase: str) -> str:
+    """The phrase with its last word in the singular: "pieces of furnitures" -> "... furniture"."""
+    return _singular(phrase)
+
+
+def plural(phrase: str) -> str:
+    """The plural of a (one-word-headed) phrase: "desk" -> "desks", "box" -> "boxes"."""
+    return _plural(phrase)
 
 
 def _referent(kb: Any, element: str, phrase: str, symbol: str, cls: str | None = None) -> Referent:
@@ -420,6 +464,9 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
     if words in {"here", "there", "over here", "over there"}:
         return Grounding(frame, action, question=f"Where is {words}? Tell me the place's name.",
                          element=element)
+    if words in {"it", "them", "this", "that", "these", "those", "one", "they"}:
+        return Grounding(frame, action, question=f"What do you mean by '{words}'? Tell me its name.",
+                         element=element)
     found = ground_phrase(kb, phrase)
     if len(found.symbols) == 1:
         ref = _referent(kb, element, phrase, found.symbols[0], found.cls)
@@ -436,6 +483,9 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
         if len(set(options)) < len(options):
             options = [_name(kb, s) + (f" in {_name(kb, _area(kb, s))}" if _area(kb, s) else "")
                        for s in found.symbols]
+        if len(set(options)) < len(options):
+            # alike in name and room ("the chair in the living room", four times): their symbols
+            options = list(found.symbols)
         listed = ", ".join(options[:-1]) + " or " + options[-1]
         return Grounding(frame, action, question=f"Which {words}: {listed}?",
                          candidates=tuple(found.symbols), element=element)

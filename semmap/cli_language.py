@@ -11,7 +11,7 @@ from kb.errors import SemmapError
 
 __all__ = ["register", "cmd_parse", "cmd_run", "read_script", "CONTEXTS"]
 
-CONTEXTS = ("motion", "confirmation", "categorization")
+CONTEXTS = ("motion", "confirmation", "categorization", "question")
 """The values of :class:`grammars.parser.Context`, for ``--context``: written out so that
 building the parser does not load the grammars (a test keeps the two equal)."""
 
@@ -34,22 +34,52 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_world_option(r)
     r.add_argument("script", help="the script: one utterance a line, '#' comments, '?-' queries")
     r.add_argument("--json", action="store_true", help="one JSON object a turn")
+    r.add_argument("--debug", action=_DebugAction,
+                   help="when nothing parses, also say the parser's diagnostic (as SEMMAP_DEBUG=1)")
     r.set_defaults(func=cmd_run)
+
+
+class _DebugAction(argparse.Action):
+    """``--debug``: the robot's replies also carry the parser's diagnostic (``SEMMAP_DEBUG=1``),
+    for ``semmap run`` on the robot as on the language part alone."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=False, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        import os
+        os.environ["SEMMAP_DEBUG"] = "1"
+        setattr(namespace, self.dest, True)
 
 
 def _frames_text(frames) -> str:
     lines = []
     for f in frames:
         els = ", ".join(f"{k}={v!r}" for k, v in f.elements)
-        mark = "  [proposed: the robot asks before acting]" if f.proposed else ""
+        mark = "  [proposed: the robot asks before acting]" if f.proposed else \
+            "  [question: answered from the map]" if f.question else ""
         lines.append(f"{f.name.value}({f.lexical_unit!r}{', ' if els else ''}{els}){mark}")
     lines += [f"unknown: {u!r} (no frame has its verb)" for u in getattr(frames, "unknown", ())]
     return "\n".join(lines)
 
 
+def _frame_json(frame) -> dict:
+    """A frame's JSON; a question or a stated fact also gets the Prolog ``"goal"`` it asks."""
+    from kb.terms import to_text
+    from semmap.questions import goal_of
+    out = frame.to_json()
+    goal = goal_of(frame)
+    if goal is not None:
+        out["goal"] = to_text(goal)
+    return out
+
+
 def frames_json(frames: list) -> dict:
-    """``{"frames": [...]}``, plus ``"unknown": [...]`` for later commands whose verb no frame has."""
-    out: dict = {"frames": [f.to_json() for f in frames]}
+    """``{"frames": [...]}``, plus ``"unknown": [...]`` for later commands whose verb no frame has.
+
+    A question's frame (or a stated fact's) carries ``"goal"``: the Prolog goal written from
+    its words alone (``semmap run --json`` shows the goal run in the world)."""
+    out: dict = {"frames": [_frame_json(f) for f in frames]}
     unknown = getattr(frames, "unknown", ())
     if unknown:
         out["unknown"] = list(unknown)
@@ -106,25 +136,42 @@ def read_script(path: Path) -> list[str]:
     return out
 
 
+def _routes(kb):
+    """Routes for "how far" / "the way to" questions, from ``robot_pose/1``, in a world with a map
+    (None without one); the map is loaded at the first such question."""
+    if not (Path(kb.path) / "map.yaml").is_file():
+        return None
+    cache: dict = {}
+
+    def routes(source, target):
+        from kb.terms import Compound, Var, term
+        from mapping.occupancy import MapError
+        from mapping.planning import plan_route
+        from semmap.robot import world_semantic_map
+        if "sm" not in cache:
+            cache["sm"] = world_semantic_map(kb)
+        if source is None:
+            a = kb.query_one(term("robot_pose", Var("P")))
+            if a is None or not isinstance(a["P"], Compound):
+                raise MapError("the map has no pose of mine yet (robot_pose/1)")
+            source = tuple(float(v) for v in a["P"].args)
+        return plan_route(cache["sm"], source, target)
+    return routes
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from kb.terms import to_json
-    from semmap.cli_common import open_world
+    from semmap.cli_common import open_world, script_query
     from semmap.dialogue import Dialogue, Turn
 
     lines = read_script(Path(args.script))
     kb = open_world(args, readonly=True)
     try:
         dialogue = Dialogue(kb)
+        dialogue.routes = _routes(kb)
         for line in lines:
-            if line.startswith("?-"):
-                goal = line[2:].strip().rstrip(".")
-                try:
-                    answers = kb.query_text(goal, limit=20)
-                    reply = json.dumps([{k: to_json(v) for k, v in a.items()} for a in answers]) \
-                        if answers else "false."
-                except SemmapError as exc:
-                    reply = f"error: {exc}"
-                turn = Turn(line, action="QUERY", reply=reply)
+            if line.startswith("?-"):  # sandboxed, with a time and answer limit
+                turn = Turn(line, action="QUERY", reply=script_query(kb, line, getattr(args, "timeout", None)))
             else:
                 turn = dialogue.handle(line)
             if args.json:

@@ -14,13 +14,20 @@ anyway (bring, open, ...) is answered at once with the reason.
 
 Carrying out an action goes through an :class:`Executor`; the default
 :class:`ReportingExecutor` only reports ("Going to the phd room at (3.20,
-4.10).").  A simulated or real robot supplies its own.  Nothing here changes
-the KB: a malformed or hostile line gets a reply and leaves the world as it was.
+4.10).").  A simulated or real robot supplies its own.
+
+Questions about the map ("where is the printer?", "how many desks are there?") are
+answered from the KB by :mod:`semmap.questions`, and a fact stated about a known thing
+("the heater is on") is noted there, in one journaled transaction: that is the only
+change this module makes to the KB.  A question never changes it, and a malformed or
+hostile line gets a reply (never the parser's diagnostic, unless ``debug``) and leaves
+the world as it was.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
@@ -30,6 +37,7 @@ from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
 from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
 from kb.terms import Compound
+from semmap.questions import about_the_map, answer
 
 __all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
 
@@ -109,6 +117,7 @@ _UNSUPPORTED = {
     FrameName.CHANGE_OPERATIONAL_STATE: "switch devices on or off", FrameName.GIVING: "hand things over",
     FrameName.RELEASING: "hold or release things", FrameName.ATTACHING: "plug things in",
     FrameName.PERCEPTION_ACTIVE: "look at things on request",
+    FrameName.MANIPULATION: "handle things",
 }
 
 
@@ -130,6 +139,11 @@ class Dialogue:
         self.pending: _Pending | None = None
         #: the fallback's frames the robot asked the user to confirm, or None
         self.proposal: list[Frame] | None = None
+        #: plans a route for "how far" / "the way to" questions (``routes(source, target)``); the
+        #: robot session sets it, a world without a metric map has none
+        self.routes = None
+        #: say the parser's diagnostic too when nothing parses (``--debug`` or ``SEMMAP_DEBUG=1``)
+        self.debug = os.environ.get("SEMMAP_DEBUG") == "1"
 
     # -- the one entry point
     def handle(self, line: str) -> Turn:
@@ -161,10 +175,35 @@ class Dialogue:
             propose = getattr(self.parser, "propose", None) or default_parser().propose
             frames = propose(text)
             if not frames:
-                return Turn(text, action="NOT_UNDERSTOOD", reply=f"Sorry, I did not understand. {exc}")
+                reply = self.not_understood(text)
+                return Turn(text, action="NOT_UNDERSTOOD", reply=reply + (f" [debug: {exc}]" if self.debug else ""))
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
         return with_unknown(self._run(text, frames), frames)
+
+    def not_understood(self, text: str) -> str:
+        """"I did not understand", and the closest thing the robot can do: a place or thing the
+        text names, or what it can do at all (never the parser's diagnostic)."""
+        words = normalise_phrase(text)
+        named = self._named_in(words)
+        if named:
+            return (f"I did not understand. I can take you to {named} or tell you about it: "
+                    f"say 'go to {named}' or 'where is {named}?'.")
+        return ("I did not understand. I can go to a place ('go to the kitchen'), follow you, find or check "
+                "things, and answer questions such as 'where is the printer?' or 'how many chairs are there?'.")
+
+    def _named_in(self, words: str) -> str:
+        """The longest label of the world said in ``words`` (as "the ..."), or ""."""
+        best = ""
+        padded = f" {words} "
+        try:
+            labels = [getattr(a["P"], "value", a["P"]) for a in self.kb.query(Compound("label", (_var("_S"), _var())))]
+        except SemmapError:
+            return ""
+        for label in labels:
+            if isinstance(label, str) and len(label) > len(best) and f" {label.lower()} " in padded:
+                best = label.lower()
+        return f"the {best}" if best else ""
 
     def _propose(self, text: str, frames: list[Frame]) -> Turn:
         if not any(f.name in ROBOT_FRAMES for f in frames):
@@ -198,6 +237,18 @@ class Dialogue:
             frame = todo.pop(0)
             if frame.name is FrameName.BEING_LOCATED and (frame.get("THEME") or "").lower() in {"that", "which", "who"}:
                 continue  # a relative clause, already part of the previous element
+            if about_the_map(frame):
+                # a question answered from the KB, or a fact about a known thing noted
+                ans = answer(self.kb, frame, routes=self.routes)
+                g = ans.as_grounding()
+                groundings.append(g)
+                if ans.asks:
+                    self.pending = _Pending(g, todo)
+                    said.append(ans.reply)
+                    return Turn(text, tuple(frames), tuple(groundings), g.action.value, " ".join(said), True)
+                said.append(ans.reply)
+                actions.append(g.action.value)
+                continue
             try:
                 g = ground(self.kb, frame)
             except SemmapError as exc:
@@ -221,6 +272,8 @@ class Dialogue:
             r = g.referents[0]
             return ex.go_to(self._the(r), r.pose)
         if a is Action.MOVE:
+            if g.frame.get("MANNER") and not g.frame.get("DIRECTION"):
+                return f"All right: I will go on {g.frame.get('MANNER')}."  # "do it slowly"
             return f"Moving {g.frame.get('DIRECTION') or 'on'}."
         if a is Action.FOLLOW:
             return ex.follow()
@@ -290,7 +343,8 @@ class Dialogue:
         if chosen is not None:
             element = g.element or "GOAL"
             fixed = Frame(g.frame.name, tuple((n, s) if n != element else (n, self._phrase_of(chosen))
-                                              for n, s in g.frame.elements), g.frame.lexical_unit, g.frame.text)
+                                              for n, s in g.frame.elements), g.frame.lexical_unit, g.frame.text,
+                          question=g.frame.question)
             return self._run(text, [fixed, *pending.rest], (), ())
         if answer is not None and answer.get("ANSWER") == "no" and not answer.get("LOCATION") \
                 and not answer.get("THEME"):
@@ -304,9 +358,12 @@ class Dialogue:
         return Turn(text, tuple(frames), (g,), "ASK", f"Sorry, I still don't know. {g.question}", True)
 
     def _phrase_of(self, symbol: str) -> str:
-        a = self.kb.query_one(Compound("label", (symbol, _var())))
-        value = getattr(a["P"], "value", a["P"]) if a else None
-        return value if isinstance(value, str) else symbol
+        """A phrase naming ``symbol`` alone: a label no other symbol has, else the symbol itself."""
+        for a in self.kb.query(Compound("label", (symbol, _var()))):
+            value = getattr(a["P"], "value", a["P"])
+            if isinstance(value, str) and ground_phrase(self.kb, value).symbols == [symbol]:
+                return value
+        return symbol
 
     def _choose(self, g: Grounding, text: str, answer: Frame | None) -> str | None:
         cands = list(g.candidates)
@@ -339,6 +396,6 @@ def _confirmed(frame: Frame) -> Frame:
     return Frame(frame.name, frame.elements, frame.lexical_unit, frame.text) if frame.proposed else frame
 
 
-def _var():
+def _var(name: str = "P"):
     from kb.terms import Var
-    return Var("P")
+    return Var(name)

@@ -1,0 +1,208 @@
+"""The question set's Transformer: questions about the map -> frames marked ``question``.
+
+One LALR rule serves many questions, and the frame is named from the wh-phrase
+(grammars/question.lark): "what colour is the sofa" is COLOR, "what size is the
+whiteboard" DIMENSION, "what is the cabinet made of" SUBSTANCE, "which room is the
+sink in" LOCATING, "what is the tv stand" TYPE; "what is in the kitchen"
+BEING_LOCATED, "which rooms are there" EXISTENCE, "which rooms are next to the
+corridor" ADJACENCY.  Every frame is ``question=True``: the robot answers it from
+the KB and never takes it for a statement.
+
+Examples:
+    >>> from grammars.parser import parse
+    >>> [f.to_json() for f in parse("what colour is the sofa?")]
+    [{'frame': 'COLOR', 'lexical_unit': 'what colour', 'elements': {'COLOR': 'what colour', 'ENTITY': 'the sofa'}, 'question': True}]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from lark import v_args
+
+from grammars.frames import Frame, FrameBuilder, FrameName, _Element, _flatten, fact_frame
+from grammars.vocabulary import PERSON_WORDS, ROOM_WORDS, attribute_of
+
+__all__ = ["QuestionFrames"]
+
+#: prepositions after which a place is a neighbour: "which rooms are next to the corridor"
+_NEIGHBOUR = ("next to", "adjacent to", "beside", "near", "close to", "off", "by")
+
+
+class QuestionFrames(FrameBuilder):
+    """Transformer of the question grammar set (common.lark + question.lark)."""
+
+    # -- helpers
+    def _elements(self, children: list) -> list[_Element]:
+        return [p for p in _flatten(children) if isinstance(p, _Element)]
+
+    def _text(self, e: _Element) -> str:
+        return self.span(e.start, e.end)
+
+    def _q(self, name: FrameName, pairs: list[tuple[str, str]], lu: str) -> list[Frame]:
+        return [Frame(name, tuple((n, s) for n, s in pairs if s), " ".join(lu.lower().split()), self.text,
+                      question=True)]
+
+    def _lu(self, meta: Any, elements: list[_Element]) -> str:
+        """The words before the first element ("how many", "is there", "where is")."""
+        end = elements[0].start if elements else meta.end_pos
+        return self.span(meta.start_pos, end) if end > meta.start_pos else ""
+
+    def _by_name(self, elements: list[_Element], name: str) -> list[_Element]:
+        return [e for e in elements if e.name == name]
+
+    def _one(self, elements: list[_Element], name: str) -> str:
+        found = self._by_name(elements, name)
+        return self._text(found[0]) if found else ""
+
+    # -- LOCATING
+    @v_args(meta=True)
+    def where_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", self._one(els, "SOUGHT_ENTITY"))], "where")
+
+    where_embedded = where_q
+    in_wh = where_q
+
+    @v_args(meta=True)
+    def wh_has(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", self._one(els, "SOUGHT_ENTITY"))],
+                       self._one(els, "WH"))
+
+    # -- wh-questions named by their wh-phrase
+    @v_args(meta=True)
+    def wh_be(self, meta: Any, children: list) -> list[Frame]:
+        """what colour / size / kind ... is X; which room is X in; what is X (made of)."""
+        els = self._elements(children)
+        wh = self._one(els, "WH")
+        entity_el = self._by_name(els, "ENTITY")[0]
+        entity = self._text(entity_el)
+        tail = self.span(entity_el.end, meta.end_pos).lower().split()
+        head = wh.lower().split()[1:]
+        attr = attribute_of(head[0]) if head else None
+        if any(w in ("made", "built") for w in tail) or attr == "SUBSTANCE":
+            return self._q(FrameName.SUBSTANCE, [("SUBSTANCE", wh), ("ENTITY", entity)], wh)
+        if attr == "COLOR":
+            return self._q(FrameName.COLOR, [("COLOR", wh), ("ENTITY", entity)], wh)
+        if attr == "DIMENSION":
+            return self._q(FrameName.DIMENSION, [("DIMENSION", wh), ("OBJECT", entity)], wh)
+        if "in" in tail or (head and head[0] in ROOM_WORDS):
+            return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", entity)], wh)
+        if not head:
+            split = _attribute_of_phrase(entity)
+            if split is not None:
+                name, attr_words, rest = split
+                role = {"COLOR": "COLOR", "SUBSTANCE": "SUBSTANCE", "DIMENSION": "DIMENSION", "TYPE": "CATEGORY"}[name]
+                thing = "OBJECT" if name == "DIMENSION" else "ITEM" if name == "TYPE" else "ENTITY"
+                return self._q(FrameName(name), [(role, attr_words), (thing, rest)], wh)
+        return self._q(FrameName.TYPE, [("CATEGORY", wh), ("ITEM", entity)], wh)
+
+    wh_embedded = wh_be
+
+    @v_args(meta=True)
+    def wh_located(self, meta: Any, children: list) -> list[Frame]:
+        """what is in / near X; which rooms are there; which rooms are next to X."""
+        els = self._elements(children)
+        wh = self._one(els, "WH")
+        loc = self._one(els, "LOCATION")
+        low = loc.lower()
+        head = wh.lower().split()[1:]
+        if low == "there" or low.startswith("there "):
+            rest = loc[len("there"):].strip()
+            if head or not rest:
+                return self._q(FrameName.EXISTENCE, [("ENTITY", wh), ("PLACE", rest)], wh)
+            return self._q(FrameName.BEING_LOCATED, [("THEME", wh), ("LOCATION", rest)], wh)
+        if head and head[-1] in ROOM_WORDS and low.startswith(_NEIGHBOUR):
+            return self._q(FrameName.ADJACENCY, [("FIGURE", wh), ("GROUND", loc)], wh)
+        return self._q(FrameName.BEING_LOCATED, [("THEME", wh), ("LOCATION", loc)], wh)
+
+    @v_args(meta=True)
+    def wh_do(self, meta: Any, children: list) -> list[Frame]:
+        """which rooms do you know (EXISTENCE); what does the kitchen contain (BEING_LOCATED)."""
+        els = self._elements(children)
+        wh = self._one(els, "WH")
+        places = [self._text(e) for e in self._by_name(els, "LOCATION")]
+        holder, where = (places + ["", ""])[:2]
+        if holder.lower() in PERSON_WORDS:
+            return self._q(FrameName.EXISTENCE, [("ENTITY", wh), ("PLACE", where)], wh)
+        return self._q(FrameName.BEING_LOCATED, [("THEME", wh), ("LOCATION", holder)], wh)
+
+    @v_args(meta=True)
+    def wh_connected(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.ADJACENCY, [("FIGURE", self._one(els, "WH")), ("GROUND", self._one(els, "GROUND"))],
+                       self._one(els, "WH"))
+
+    # -- EXISTENCE, QUANTITY
+    @v_args(meta=True)
+    def existence_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        place = self._one(els, "PLACE") or self._one(els, "LOCATION")
+        if place.lower() in PERSON_WORDS:
+            place = self._one(els, "LOCATION")
+        return self._q(FrameName.EXISTENCE, [("ENTITY", self._one(els, "ENTITY")), ("PLACE", place)],
+                       self._lu(meta, els))
+
+    list_q = existence_q
+
+    @v_args(meta=True)
+    def count_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        loc = next((self._text(e) for e in self._by_name(els, "LOCATION")
+                    if self._text(e).lower() not in PERSON_WORDS), "")
+        if loc.lower() == "there" or loc.lower().startswith("there "):
+            loc = loc[len("there"):].strip()
+        return self._q(FrameName.QUANTITY, [("INDIVIDUALS", self._one(els, "INDIVIDUALS")), ("LOCATION", loc)],
+                       self._lu(meta, els))
+
+    # -- yes / no
+    @v_args(meta=True)
+    def state_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        pairs = [("ENTITY", self._one(els, "ENTITY")), ("STATE", self._one(els, "STATE")),
+                 ("SUBSTANCE", self._one(els, "SUBSTANCE"))]
+        base = Frame(FrameName.STATE_OF_ENTITY, tuple((n, s) for n, s in pairs if s), self._lu(meta, els).lower(),
+                     self.text)
+        return [fact_frame(base, question=True)]
+
+    @v_args(meta=True)
+    def isa_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.CATEGORIZATION, [("ITEM", self._one(els, "ITEM")),
+                                                  ("CATEGORY", self._one(els, "CATEGORY"))], self._lu(meta, els))
+
+    # -- DIMENSION, DISTANCE, the way
+    @v_args(meta=True)
+    def dimension_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        dim = self._one(els, "DIMENSION")
+        return self._q(FrameName.DIMENSION, [("DIMENSION", dim), ("OBJECT", self._one(els, "ENTITY"))], dim)
+
+    @v_args(meta=True)
+    def distance_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.DISTANCE, [("GOAL", self._one(els, "GOAL")), ("SOURCE", self._one(els, "SOURCE"))],
+                       "how far")
+
+    @v_args(meta=True)
+    def way_q(self, meta: Any, children: list) -> list[Frame]:
+        els = self._elements(children)
+        return self._q(FrameName.MOTION, [("GOAL", self._one(els, "GOAL"))], self._lu(meta, els))
+
+    way_embedded = way_q
+
+    def start(self, children: list) -> list[Frame]:
+        return [f for f in _flatten(children) if isinstance(f, Frame)]
+
+
+def _attribute_of_phrase(phrase: str) -> tuple[str, str, str] | None:
+    """"the colour of the sofa" -> ("COLOR", "the colour", "the sofa"), or None."""
+    words = phrase.split()
+    for i, w in enumerate(words[:3]):
+        if w.lower() == "of" and i > 0:
+            attr = attribute_of(words[i - 1])
+            if attr is None or i + 1 >= len(words):
+                return None
+            return attr, " ".join(words[:i]), " ".join(words[i + 1:])
+    return None

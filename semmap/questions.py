@@ -1,0 +1,819 @@
+"""Talking about the map: a question frame -> a Prolog goal -> the KB's answer in one sentence;
+a stated fact -> a journaled change of the world.
+
+A question ("where is the printer?", "how many pieces of furniture are there?", "is
+the window open?") arrives as a frame marked ``question`` (grammars/question.lark).
+:func:`answer` grounds its elements (:func:`kb.grounding.resolve`: the clarification
+dialogue of every command, candidates and the domain's hint included), builds the
+goal with :mod:`kb.terms` (never by pasting text: a name reaches Prolog only as a
+quoted atom), runs it, and says the answer in one sentence.  The world answers what
+is there; the domain only adds what is typical, said as such ("fridges are usually
+white: the domain's default, I have not seen it"), never as a world fact.
+
+A statement of a fact about a known thing ("the heater is on", "the chair is green",
+"the door of the lab is closed now") is a STATE_OF_ENTITY, COLOR or SUBSTANCE frame
+that is not a question.  :func:`answer` changes the thing's property in one journaled
+transaction of :class:`kb.store.WorldKB` (``object/3`` retracted and asserted with the
+new value), keeps the old value as ``object_history(Name, Key-Old, Time)``, and
+confirms.  A question never changes the world.
+
+Examples:
+    >>> from grammars.parser import parse
+    >>> from kb.terms import to_text
+    >>> to_text(goal_of(parse("how many desks are there?")[0]))
+    "aggregate_all(count,','(object(X,_P,_Q),isa(X,'Desk')),N)"
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from grammars.frames import Frame, FrameName
+from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES
+from kb.errors import SemmapError
+from kb.grounding import (Action, Grounding, Referent, class_of_phrase, class_phrase, domain_hint,
+                          ground_phrase, name_of, normalise_phrase, resolve, symbol_phrase)
+from kb.grounding import plural as _plural
+from kb.grounding import singular as _singular
+from kb.terms import Compound, Var, term
+
+__all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router"]
+
+#: frames a statement of a fact gives (not a question): "the heater is on", "the chair is green"
+FACT_FRAMES = frozenset({FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE})
+#: how close one object must be to another to be "near" it (metres, same area)
+NEAR_METRES = 2.0
+
+#: source, target -> a route with ``length`` (metres) and ``waypoints``; source None: the robot
+Router = Callable[[Any, Any], Any]
+
+_ROBOT = {"you", "yourself", "robot", "the robot"}
+_EVERYWHERE = {"", "building", "house", "home", "map", "world", "flat", "apartment", "here", "place",
+               "whole building", "whole house", "there"}
+_PART_WORDS = ("pieces of", "piece of", "kinds of", "kind of", "types of", "type of", "sorts of", "sort of",
+               "items of", "item of")
+_NUMBERS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve"]
+
+
+@dataclass(frozen=True)
+class Answer:
+    """The robot's answer to a question or a stated fact.
+
+    Attributes:
+        frame: the frame answered.
+        reply: one sentence.
+        goal: the Prolog goal the answer came from (None when nothing was asked of the KB).
+        grounding: the element's grounding when the robot asks back (``grounding.question``).
+        changed: True when a stated fact changed the world.
+    """
+
+    frame: Frame
+    reply: str
+    goal: Compound | None = None
+    grounding: Grounding | None = None
+    changed: bool = False
+
+    @property
+    def asks(self) -> bool:
+        """True when the reply is a question back to the user (an unknown or ambiguous name)."""
+        return self.grounding is not None and not self.grounding.grounded
+
+    def as_grounding(self) -> Grounding:
+        """The frame's :class:`Grounding` (action ANSWER or STATE, the goal), for a dialogue turn."""
+        if self.grounding is not None:
+            return self.grounding
+        action = Action.ANSWER if self.frame.question else Action.STATE
+        return Grounding(self.frame, action, goal=self.goal)
+
+
+def about_the_map(frame: Frame) -> bool:
+    """True for a frame this module answers: a question, or a stated fact about a thing."""
+    return frame.question or frame.name in FACT_FRAMES
+
+
+# ----- small KB helpers --------------------------------------------------------
+
+def _and(*goals: Any) -> Any:
+    out = goals[-1]
+    for g in reversed(goals[:-1]):
+        out = Compound(",", (g, out))
+    return out
+
+
+def _value(v: Any) -> Any:
+    return getattr(v, "value", v)
+
+
+def _the(kb: Any, symbol: str) -> str:
+    """The robot's name for one symbol: its most specific label that names it alone ("the
+    meeting table", not "the table"), else the door between two rooms, else the label in
+    its area."""
+    labels = sorted((str(_value(a["L"])) for a in kb.query(term("label", symbol, Var("L")))), key=len, reverse=True)
+    for lab in labels:
+        if ground_phrase(kb, lab).symbols == [symbol]:
+            return f"the {lab}"
+    base = labels[0] if labels else symbol_phrase(symbol)
+    door = kb.query_one(term("door_between", symbol, Var("A"), Var("B")))
+    if door:
+        return f"the {base} between {_the(kb, door['A'])} and {_the(kb, door['B'])}"
+    area = None if _is_area(kb, symbol) else _area_of(kb, symbol)
+    if not area:
+        return f"the {base}"
+    said = f"the {base} in the {name_of(kb, area)}"
+    # four chairs in the living room: the symbol tells them apart
+    return said if len(ground_phrase(kb, said).symbols) <= 1 else f"{said} ({symbol})"
+
+
+def _cap(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def _count(n: int, word: str) -> str:
+    number = _NUMBERS[n] if n < len(_NUMBERS) else str(n)
+    if n == 1:
+        return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
+    return f"{number} {_plural(word)}"
+
+
+def _listing(items: list[str]) -> str:
+    if not items:
+        return "nothing"
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _is_plural(phrase: str) -> bool:
+    words = normalise_phrase(phrase).split()
+    return bool(words) and words[-1].endswith("s") and not words[-1].endswith("ss")
+
+
+def _strip_parts(phrase: str) -> str:
+    """"pieces of furniture" -> "furniture"; "which rooms" -> "rooms"."""
+    words = normalise_phrase(phrase)
+    for w in ("which ", "what ", "who "):
+        if words.startswith(w):
+            words = words[len(w):]
+    for p in _PART_WORDS:
+        if words.startswith(p + " "):
+            return words[len(p) + 1:]
+    return words
+
+
+def _objects_group(kb: Any, symbols: list[str]) -> str:
+    """"5 doors, the corridor window and a sofa": objects grouped by their name."""
+    names: dict[str, int] = {}
+    for s in symbols:
+        n = name_of(kb, s)
+        names[n] = names.get(n, 0) + 1
+    return _listing([_count(c, n) for n, c in names.items()])
+
+
+def _is_area(kb: Any, symbol: str) -> bool:
+    return kb.ask(term("area", symbol))
+
+
+def _area_of(kb: Any, symbol: str) -> str | None:
+    if _is_area(kb, symbol):
+        return symbol
+    a = kb.query_one(term("located_in", symbol, Var("A")))
+    return a["A"] if a else None
+
+
+def _robot_pose(kb: Any) -> tuple[float, float] | None:
+    a = kb.query_one(term("robot_pose", Var("P")))
+    p = a["P"] if a else None
+    if isinstance(p, Compound) and p.arity >= 2:
+        return float(p.args[0]), float(p.args[1])
+    return None
+
+
+def _area_at(kb: Any, x: float, y: float) -> str | None:
+    goal = _and(term("cell", Var("_I"), term("box", Var("X0"), Var("Y0"), Var("X1"), Var("Y1")), Var("A"), Var("_O"),
+                     Var("_D")),
+                term("\\==", Var("A"), ""), term("=<", Var("X0"), x), term("<", x, Var("X1")),
+                term("=<", Var("Y0"), y), term("<", y, Var("Y1")))
+    a = kb.query_one(goal)
+    return a["A"] if a else None
+
+
+def _source_note(source: Any) -> str:
+    """"" for the thing's own value; for an inherited one, what the domain says instead."""
+    if isinstance(source, Compound) and source.functor == "class":
+        return (f" (I have not seen it: that is the domain's default for "
+                f"{_plural(class_phrase(str(source.args[0])))})")
+    return ""
+
+
+def _property(kb: Any, symbol: str, key: str) -> tuple[Compound, list[tuple[Any, Any]]]:
+    goal = term("property_source", symbol, key, Var("V"), Var("S"))
+    return goal, [(_value(a["V"]), a["S"]) for a in kb.query(goal)]
+
+
+# ----- grounding one element ------------------------------------------------------
+
+class _Ask(Exception):
+    """An element that cannot be grounded: the grounding holds the question back."""
+
+    def __init__(self, grounding: Grounding):
+        super().__init__(grounding.question)
+        self.grounding = grounding
+
+
+def _symbol(kb: Any, frame: Frame, element: str) -> str:
+    """The one world symbol an element names, or raise _Ask with the clarification question."""
+    r = resolve(kb, frame, element, Action.ANSWER if frame.question else Action.STATE)
+    if isinstance(r, Grounding):
+        raise _Ask(r)
+    assert isinstance(r, Referent) and r.symbol
+    return r.symbol
+
+
+def _symbols(kb: Any, frame: Frame, element: str) -> list[str]:
+    """Every symbol a plural phrase names ("the armchairs"), else the one of :func:`_symbol`."""
+    phrase = frame.get(element) or ""
+    if _is_plural(phrase):
+        found = [s for s in ground_phrase(kb, phrase).symbols if kb.ask(term("instance_of", s, Var("_C")))]
+        if len(found) > 1:
+            return found
+    return [_symbol(kb, frame, element)]
+
+
+def _place(kb: Any, frame: Frame, element: str) -> str | None:
+    """The area (or thing) an optional place element names; None for the whole building."""
+    phrase = frame.get(element) or ""
+    if normalise_phrase(phrase) in _EVERYWHERE:
+        return None
+    return _symbol(kb, frame, element)
+
+
+def _class(kb: Any, phrase: str) -> str | None:
+    words = _strip_parts(phrase)
+    return class_of_phrase(kb, words) if words else None
+
+
+# ----- the answers, one per frame ----------------------------------------------------
+
+def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    phrase = normalise_phrase(frame.get("SOUGHT_ENTITY") or "")
+    if phrase in _ROBOT or (frame.get("SOUGHT_ENTITY") or "").lower() in _ROBOT:
+        return _robot_where(kb, frame)
+    symbols = _symbols(kb, frame, "SOUGHT_ENTITY")
+    if len(symbols) > 1:
+        goal = term("located_in", Var("X"), Var("Area"))
+        areas = sorted({_area_of(kb, s) or "" for s in symbols} - {""})
+        where = _listing([_the(kb, a) for a in areas]) if areas else "places I cannot name"
+        return Answer(frame, f"The {normalise_phrase(frame.get('SOUGHT_ENTITY') or '')} are in {where}.", goal)
+    s = symbols[0]
+    if _is_area(kb, s):
+        goal = term("position", s, Var("Pose"))
+        a = kb.query_one(goal)
+        near = _neighbours(kb, s)
+        said = f"{_cap(_the(kb, s))} is a place of the map"
+        if a and isinstance(a["Pose"], Compound):
+            said += f", around ({float(a['Pose'].args[0]):.1f}, {float(a['Pose'].args[1]):.1f})"
+        if near:
+            said += f"; it connects to {_listing([_the(kb, r) for r, _ in near])}"
+        return Answer(frame, said + ".", goal)
+    goal = term("located_in", s, Var("Area"))
+    a = kb.query_one(goal)
+    if a is None:
+        return Answer(frame, f"I know {_the(kb, s)}, but not which room it is in.", goal)
+    return Answer(frame, f"{_cap(_the(kb, s))} is in {_the(kb, a['Area'])}.", goal)
+
+
+def _robot_where(kb: Any, frame: Frame) -> Answer:
+    goal = term("robot_pose", Var("Pose"))
+    xy = _robot_pose(kb)
+    if xy is None:
+        return Answer(frame, "I do not know where I am: the map has no pose of mine yet.", goal)
+    area = _area_at(kb, *xy)
+    where = f"in {_the(kb, area)}" if area else "outside every room I know"
+    return Answer(frame, f"I am {where}, at ({xy[0]:.1f}, {xy[1]:.1f}).", goal)
+
+
+def _things_in(kb: Any, area: str) -> tuple[Compound, list[str]]:
+    goal = term("findall", Var("X"), _and(term("located_in", Var("X"), area), term("object", Var("X"), Var("_P"),
+                                                                                  Var("_Q"))), Var("L"))
+    a = kb.query_one(goal)
+    return goal, [x for x in (a["L"] if a else []) if isinstance(x, str)]
+
+
+def _near(kb: Any, symbol: str) -> tuple[Compound, list[str]]:
+    """The objects of ``symbol``'s area within :data:`NEAR_METRES` of it, nearest first."""
+    area = _area_of(kb, symbol)
+    me = kb.query_one(term("object", symbol, Var("P"), Var("_Q")))
+    goal = _and(term("located_in", Var("X"), area or Var("_A")), term("object", Var("X"), Var("P"), Var("_Q")))
+    if me is None or area is None or not isinstance(me["P"], Compound):
+        return goal, []
+    x0, y0 = float(me["P"].args[0]), float(me["P"].args[1])
+    out = []
+    for a in kb.query(goal):
+        if a["X"] == symbol or not isinstance(a["P"], Compound):
+            continue
+        d = math.hypot(float(a["P"].args[0]) - x0, float(a["P"].args[1]) - y0)
+        if d <= NEAR_METRES:
+            out.append((d, a["X"]))
+    if not out:
+        # nothing within reach: the nearest thing of the same area
+        nearest = [(math.hypot(float(a["P"].args[0]) - x0, float(a["P"].args[1]) - y0), a["X"])
+                   for a in kb.query(goal) if a["X"] != symbol and isinstance(a["P"], Compound)]
+        return goal, [min(nearest)[1]] if nearest else []
+    return goal, [s for _, s in sorted(out)]
+
+
+def _being_located(kb: Any, frame: Frame) -> Answer:
+    """what is in / near X (THEME a wh-phrase, maybe naming a class: "which desks")."""
+    loc = frame.get("LOCATION") or ""
+    low = loc.lower().strip()
+    near = low.startswith(("near", "next to", "beside", "close to", "by", "around", "in front of", "behind"))
+    place = _symbol(kb, frame, "LOCATION")
+    cls = _class(kb, frame.get("THEME") or "")
+    cls = None if cls in (None, "PhysicalObject") or _strip_parts(frame.get("THEME") or "") in ("objects", "things") else cls
+    if near or not _is_area(kb, place):
+        goal, found = _near(kb, place)
+        where = f"near {_the(kb, place)}"
+    else:
+        goal, found = _things_in(kb, place)
+        where = f"in {_the(kb, place)}"
+    if cls:
+        found = [s for s in found if kb.ask(term("isa", s, cls))]
+    if not found:
+        what = _plural(class_phrase(cls)) if cls else "nothing"
+        return Answer(frame, f"I know of {'no ' + what if cls else 'nothing'} {where}.", goal)
+    return Answer(frame, f"{_cap(where)} there {'is' if len(found) == 1 else 'are'} {_objects_group(kb, found)}.", goal)
+
+
+def _count_goal(cls: str, area: str | None) -> Compound:
+    parts = [term("object", Var("X"), Var("_P"), Var("_Q")), term("isa", Var("X"), cls)]
+    if area is not None:
+        parts.append(term("located_in", Var("X"), area))
+    return term("aggregate_all", "count", _and(*parts), Var("N"))
+
+
+def _area_goal(cls: str | None) -> Compound:
+    parts = [term("area", Var("X"))] + ([term("isa", Var("X"), cls)] if cls else [])
+    return term("findall", Var("X"), _and(*parts), Var("L"))
+
+
+def _rooms_word(phrase: str) -> bool:
+    words = _strip_parts(phrase).split()
+    return bool(words) and words[-1] in ROOM_WORDS
+
+
+def _quantity(kb: Any, frame: Frame) -> Answer:
+    phrase = frame.get("INDIVIDUALS") or ""
+    words = _strip_parts(phrase)
+    if _rooms_word(phrase):
+        cls = "Room" if words.split()[-1].startswith("room") and class_of_phrase(kb, "room") else None
+        goal = _area_goal(cls)
+        a = kb.query_one(goal)
+        rooms = a["L"] if a else []
+        return Answer(frame, f"There {'is' if len(rooms) == 1 else 'are'} {_count(len(rooms), words.split()[-1].rstrip('s'))}"
+                             f": {_listing([_the(kb, r) for r in rooms])}." if rooms else "I know no rooms.", goal)
+    cls = _class(kb, phrase)
+    area = _place(kb, frame, "LOCATION")
+    where = f" in {_the(kb, area)}" if area else ""
+    if cls is None:
+        labelled = [s for s in ground_phrase(kb, phrase).symbols if kb.ask(term("instance_of", s, Var("_C")))]
+        if not labelled:
+            return Answer(frame, f"I don't know what {normalise_phrase(phrase) or 'that'} are, so I cannot count them.")
+        if area is not None:
+            labelled = [s for s in labelled if kb.ask(term("located_in", s, area))]
+        goal = term("label", Var("X"), normalise_phrase(phrase))
+        n = len(labelled)
+        return Answer(frame, f"There {'is' if n == 1 else 'are'} {_count(n, _singular(words))}{where}.", goal)
+    goal = _count_goal(cls, area)
+    a = kb.query_one(goal)
+    n = int(a["N"]) if a else 0
+    noun = _singular(words) if words else class_phrase(cls)
+    if n != 1 and " of " in normalise_phrase(phrase):
+        # "pieces of furniture": said as the user said it
+        return Answer(frame, f"There are {_NUMBERS[n] if n < len(_NUMBERS) else n} {normalise_phrase(phrase)}{where}.", goal)
+    if n == 0:
+        return Answer(frame, f"There are no {_plural(noun)}{where} that I know of.", goal)
+    if n == 1:
+        return Answer(frame, f"There is one {noun}{where}.", goal)
+    return Answer(frame, f"There are {_count(n, noun)}{where}.", goal)
+
+
+def _existence(kb: Any, frame: Frame) -> Answer:
+    entity = frame.get("ENTITY") or ""
+    listing = entity.lower().split()[:1] in (["which"], ["what"]) or frame.lexical_unit in ("list", "name")
+    if listing:
+        return _list(kb, frame)
+    area = _place(kb, frame, "PLACE")
+    where = f" in {_the(kb, area)}" if area else ""
+    cls = _class(kb, entity)
+    noun = _singular(_strip_parts(entity))
+    if cls is None:
+        found = [s for s in ground_phrase(kb, entity).symbols if kb.ask(term("instance_of", s, Var("_C")))]
+        goal = term("label", Var("X"), noun)
+    else:
+        goal = _count_goal(cls, area)
+        found = [a["X"] for a in kb.query(_and(term("object", Var("X"), Var("_P"), Var("_Q")), term("isa", Var("X"), cls)))]
+    if area is not None:
+        found = [s for s in found if kb.ask(term("located_in", s, area))]
+    if not found:
+        hint = domain_hint(kb, noun, cls)
+        said = f"No, I know of no {noun}{where}."
+        if hint:
+            said = said[:-1] + f"; {hint} (that is what is typical, not something I have seen)."
+        return Answer(frame, said, goal)
+    if len(found) == 1:
+        at = "" if area else f" in {_the(kb, _area_of(kb, found[0]))}" if _area_of(kb, found[0]) else ""
+        named = _the(kb, found[0])
+        also = "" if named == f"the {noun}" or named.startswith(f"the {noun} in ") else f": {named}"
+        return Answer(frame, f"Yes, there is {_count(1, noun)}{where}{at}{also}.", goal)
+    areas = sorted({_area_of(kb, s) for s in found} - {None})
+    at = "" if area or not areas else f", in {_listing([_the(kb, a) for a in areas])}"
+    return Answer(frame, f"Yes, there are {_count(len(found), noun)}{where}{at}.", goal)
+
+
+def _list(kb: Any, frame: Frame) -> Answer:
+    entity = frame.get("ENTITY") or ""
+    words = _strip_parts(entity)
+    area = _place(kb, frame, "PLACE")
+    if _rooms_word(entity):
+        goal = _area_goal(None)
+        a = kb.query_one(goal)
+        rooms = a["L"] if a else []
+        return Answer(frame, f"I know {_count(len(rooms), 'place')}: {_listing([_the(kb, r) for r in rooms])}.", goal)
+    cls = None if words in ("objects", "things", "object", "thing", "") else _class(kb, entity)
+    if area is not None:
+        goal, found = _things_in(kb, area)
+    else:
+        goal = term("findall", Var("X"), term("object", Var("X"), Var("_P"), Var("_Q")), Var("L"))
+        a = kb.query_one(goal)
+        found = [x for x in (a["L"] if a else []) if isinstance(x, str)]
+    if cls:
+        found = [s for s in found if kb.ask(term("isa", s, cls))]
+    where = f" in {_the(kb, area)}" if area else ""
+    if not found:
+        return Answer(frame, f"I know of no {words or 'objects'}{where}.", goal)
+    return Answer(frame, f"I know {_objects_group(kb, found)}{where}.", goal)
+
+
+def _state_word(word: str) -> tuple[str, str] | None:
+    return STATES.get(word.lower())
+
+
+def _say_value(key: str, value: Any) -> str:
+    """How a property value reads: open-false -> "closed", on-true -> "on", color-red -> "red"."""
+    v = str(value)
+    if key == "open":
+        return "open" if v == "true" else "closed" if v == "false" else v
+    if key == "on":
+        return "on" if v == "true" else "off" if v == "false" else v
+    if v in ("true", "false"):
+        return key if v == "true" else f"not {key}"
+    return v.replace("_", " ")
+
+
+def _yes_no(kb: Any, frame: Frame) -> Answer:
+    """is X open / on / red / wooden (STATE_OF_ENTITY, COLOR, SUBSTANCE asked with a value)."""
+    s = _symbol(kb, frame, "ENTITY")
+    the = _the(kb, s)
+    if frame.name is FrameName.COLOR:
+        key, want = "color", (frame.get("COLOR") or "").lower()
+    elif frame.name is FrameName.SUBSTANCE:
+        word = (frame.get("SUBSTANCE") or "").lower()
+        key, want = "material", MATERIALS.get(word, word)
+    else:
+        word = (frame.get("STATE") or "").lower()
+        kv = _state_word(word)
+        if kv is None:
+            goal = term("property", s, Var("Key"), word)
+            found = kb.ask(goal)
+            return Answer(frame, f"Yes, {the} is {word}." if found else
+                          f"I don't know whether {the} is {word}: the map says nothing about it.", goal)
+        key, want = kv
+    goal, values = _property(kb, s, key)
+    if not values:
+        said = {"color": "colour", "material": "material"}.get(key)
+        if said:
+            return Answer(frame, f"I don't know: the map has no {said} for {the}.", goal)
+        return Answer(frame, f"I don't know whether {the} is {word}: the map says nothing about it.", goal)
+    value, source = values[0]
+    note = _source_note(source)
+    said = _say_value(key, value)
+    if str(value).lower() == want or (key == "color" and want == "gray" and value == "grey"):
+        return Answer(frame, f"Yes, {the} is {said}{note}.", goal)
+    return Answer(frame, f"No, {the} is {said}{note}.", goal)
+
+
+def _attribute(kb: Any, frame: Frame) -> Answer:
+    """what colour / material is X."""
+    key = "color" if frame.name is FrameName.COLOR else "material"
+    symbols = _symbols(kb, frame, "ENTITY")
+    goal, values = _property(kb, symbols[0], key)
+    if len(symbols) > 1:
+        seen = {}
+        for s in symbols:
+            _, vs = _property(kb, s, key)
+            if vs:
+                seen.setdefault(_say_value(key, vs[0][0]), []).append(s)
+        phrase = normalise_phrase(frame.get("ENTITY") or "")
+        if len(seen) == 1 and sum(map(len, seen.values())) == len(symbols):
+            return Answer(frame, f"The {phrase} are {next(iter(seen))}.", goal)
+        if seen:
+            return Answer(frame, "; ".join(f"{_listing([_the(kb, s) for s in ss])} {'is' if len(ss) == 1 else 'are'} {v}"
+                                           for v, ss in seen.items()).capitalize() + ".", goal)
+    the = _the(kb, symbols[0])
+    if not values:
+        if key == "color":
+            return Answer(frame, f"I don't know what colour {the} is: nobody told me and the domain has no typical colour for it.", goal)
+        return Answer(frame, f"I don't know what {the} is made of.", goal)
+    value, source = values[0]
+    if key == "material":
+        return Answer(frame, f"{_cap(the)} is made of {_say_value(key, value)}{_source_note(source)}.", goal)
+    return Answer(frame, f"{_cap(the)} is {_say_value(key, value)}{_source_note(source)}.", goal)
+
+
+_DIMENSIONS = {"tall": 2, "high": 2, "wide": 0, "long": 0, "deep": 1, "height": 2, "width": 0, "length": 0,
+               "depth": 1}
+
+
+def _dimension(kb: Any, frame: Frame) -> Answer:
+    s = _symbol(kb, frame, "OBJECT")
+    goal, values = _property(kb, s, "size")
+    the = _the(kb, s)
+    size = values[0][0] if values else None
+    if not (isinstance(size, Compound) and size.arity == 3):
+        return Answer(frame, f"I don't know how big {the} is.", goal)
+    w, d, h = (float(v) for v in size.args)
+    note = _source_note(values[0][1])
+    asked = (frame.get("DIMENSION") or "").lower().split()
+    which = next((_DIMENSIONS[a] for a in asked if a in _DIMENSIONS), None)
+    if which is not None:
+        word = {0: "wide", 1: "deep", 2: "high"}[which]
+        return Answer(frame, f"{_cap(the)} is {(w, d, h)[which]:g} m {word}{note}.", goal)
+    return Answer(frame, f"{_cap(the)} is {w:g} m wide, {d:g} m deep and {h:g} m high{note}.", goal)
+
+
+def _superclasses(kb: Any, cls: str) -> list[str]:
+    return [a["C"] for a in kb.query(term("subclass_of", cls, Var("C"))) if isinstance(a["C"], str)]
+
+
+def _type(kb: Any, frame: Frame) -> Answer:
+    phrase = frame.get("ITEM") or ""
+    generic = phrase.lower().split()[:1] in (["a"], ["an"])
+    cls = class_of_phrase(kb, phrase) if generic else None
+    if cls is not None:
+        goal = term("subclass_of", cls, Var("Super"))
+        supers = _superclasses(kb, cls)
+        kinds = _listing([_count(1, class_phrase(c)) for c in supers]) if supers else "a class of its own"
+        return Answer(frame, f"{_cap(_count(1, class_phrase(cls)))} is a kind of {kinds}.", goal)
+    s = _symbol(kb, frame, "ITEM")
+    goal = term("instance_of", s, Var("Class"))
+    a = kb.query_one(goal)
+    if a is None:
+        return Answer(frame, f"I know {_the(kb, s)}, but not what kind of thing it is.", goal)
+    c = a["Class"]
+    supers = _superclasses(kb, c)
+    kind = f", a kind of {_listing([class_phrase(x) for x in supers])}" if supers else ""
+    return Answer(frame, f"{_cap(_the(kb, s))} is {_count(1, class_phrase(c))}{kind}.", goal)
+
+
+def _categorization(kb: Any, frame: Frame) -> Answer:
+    """is a desk a kind of table / is the plant a piece of furniture."""
+    cat = _strip_parts(frame.get("CATEGORY") or "")
+    cls = class_of_phrase(kb, cat)
+    if cls is None:
+        return Answer(frame, f"I don't know what {_count(1, cat or 'thing')} is, so I cannot tell.")
+    phrase = frame.get("ITEM") or ""
+    generic = phrase.lower().split()[:1] in (["a"], ["an"]) or not phrase.lower().startswith(("the ", "this", "that", "my"))
+    item = class_of_phrase(kb, phrase) if generic else None
+    if item is None:
+        item = _symbol(kb, frame, "ITEM")
+        said = _the(kb, item)
+    else:
+        said = _count(1, class_phrase(item))
+    goal = term("isa", item, cls)
+    yes = kb.ask(goal) and item != cls or item == cls
+    return Answer(frame, f"{'Yes' if yes else 'No'}, {said} is {'' if yes else 'not '}{_count(1, class_phrase(cls))}.", goal)
+
+
+def _neighbours(kb: Any, area: str) -> list[tuple[str, str]]:
+    out = []
+    for a in kb.query(term("door_between", Var("D"), area, Var("B"))):
+        out.append((a["B"], a["D"]))
+    for a in kb.query(term("door_between", Var("D"), Var("B"), area)):
+        out.append((a["B"], a["D"]))
+    return out
+
+
+def _adjacency(kb: Any, frame: Frame) -> Answer:
+    s = _symbol(kb, frame, "GROUND")
+    area = _area_of(kb, s) or s
+    goal = Compound(";", (term("door_between", Var("Door"), area, Var("Room")),
+                          term("door_between", Var("Door"), Var("Room"), area)))
+    near = _neighbours(kb, area)
+    if not near:
+        return Answer(frame, f"No room connects to {_the(kb, area)} as far as I know.", goal)
+    return Answer(frame, f"{_cap(_the(kb, area))} connects to {_listing([_the(kb, r) for r, _ in near])}.", goal)
+
+
+def _route(kb: Any, frame: Frame, routes: Router | None, target: str, source: str | None) -> Any:
+    if routes is None:
+        raise _Cannot("I cannot plan a route in this world: it has no metric map.")
+    try:
+        return routes(source, target)
+    except SemmapError as exc:
+        raise _Cannot(f"I cannot find a way to {_the(kb, target)}: {exc}.") from None
+
+
+class _Cannot(Exception):
+    """A question the KB cannot answer: the message says what is missing."""
+
+
+def _source(kb: Any, frame: Frame) -> str | None:
+    src = normalise_phrase(frame.get("SOURCE") or "")
+    if src in ("", "here", "you", "me", "us", "robot"):
+        return None
+    return _symbol(kb, frame, "SOURCE")
+
+
+def _distance(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    target = _symbol(kb, frame, "GOAL")
+    source = _source(kb, frame)
+    goal = _and(term("robot_pose", Var("From")) if source is None else term("position", source, Var("From")),
+                term("position", target, Var("To")))
+    route = _route(kb, frame, routes, target, source)
+    start = "me" if source is None else _the(kb, source)
+    return Answer(frame, f"{_cap(_the(kb, target))} is {route.length:.1f} m from {start} along the route I would take.",
+                  goal)
+
+
+def _way(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    target = _symbol(kb, frame, "GOAL")
+    goal = _and(term("robot_pose", Var("From")), term("position", target, Var("To")))
+    route = _route(kb, frame, routes, target, None)
+    xy = _robot_pose(kb)
+    here = _area_at(kb, *xy) if xy else None
+    steps = []
+    for w in route.waypoints:
+        b = str(w.behaviour)
+        if b.startswith("cross_door(") and b.endswith(")"):
+            door = b[len("cross_door("):-1]
+            rooms = [r for r, d in _neighbours(kb, here) if d == door] if here else []
+            nxt = rooms[0] if rooms else None
+            steps.append(f"through {_the(kb, door)}" + (f" into {_the(kb, nxt)}" if nxt else ""))
+            here = nxt or here
+    start = f"From {_the(kb, _area_at(kb, *xy))}" if xy and _area_at(kb, *xy) else "From here"
+    if not steps:
+        return Answer(frame, f"{start}, {_the(kb, target)} is {route.length:.1f} m away with no door on the way.", goal)
+    return Answer(frame, f"{start} go {', then '.join(steps)}: {route.length:.1f} m to {_the(kb, target)}.", goal)
+
+
+# ----- stated facts -----------------------------------------------------------------
+
+def _fact_value(frame: Frame) -> tuple[str, str] | None:
+    if frame.name is FrameName.COLOR:
+        word = (frame.get("COLOR") or "").lower()
+        return ("color", "grey" if word == "gray" else word) if word in COLOURS else None
+    if frame.name is FrameName.SUBSTANCE:
+        words = normalise_phrase(frame.get("SUBSTANCE") or "")
+        return ("material", MATERIALS.get(words, words.replace(" ", "_"))) if words else None
+    return _state_word(frame.get("STATE") or "")
+
+
+def _state(kb: Any, frame: Frame) -> Answer:
+    """A stated fact: the thing's property changed in one journaled transaction, the old value kept."""
+    kv = _fact_value(frame)
+    if kv is None:
+        return Answer(frame, f"I don't know how to note that {normalise_phrase(frame.get('ENTITY') or 'it')} is "
+                             f"{frame.get('STATE') or 'so'}: I keep states such as open, closed, on or off, "
+                             "colours and materials.")
+    s = _symbol(kb, frame, "ENTITY")
+    key, value = kv
+    the = _the(kb, s)
+    row = kb.query_one(term("object", s, Var("Pose"), Var("Props")))
+    goal = term("object", s, Var("Pose"), Var("Props"))
+    if row is None:
+        return Answer(frame, f"{_cap(the)} is a place, not a thing: I keep states of things only.", goal)
+    _, old = _property(kb, s, key)
+    props = [p for p in (row["Props"] if isinstance(row["Props"], list) else [])]
+    own = [p for p in props if isinstance(p, Compound) and p.functor == "-" and p.args[0] == key]
+    if own and str(_value(own[0].args[1])) == value:
+        return Answer(frame, f"I know: {the} is {_say_value(key, value)} already.", goal)
+    if getattr(kb, "readonly", False):
+        return Answer(frame, f"I cannot note that {the} is {_say_value(key, value)}: this world is open read-only.",
+                      goal)
+    new = [p for p in props if p not in own] + [term("-", key, value)]
+    with kb.transaction():
+        kb.retract(term("object", s, row["Pose"], props))
+        kb.assert_(term("object", s, row["Pose"], new))
+        if old:
+            kb.assert_(term("object_history", s, term("-", key, old[0][0]), round(time.time(), 3)))
+    was = f" (it was {_say_value(key, old[0][0])})" if old and str(old[0][0]) != value else ""
+    return Answer(frame, f"Thanks, noted: {the} is {_say_value(key, value)} now{was}.", goal, changed=True)
+
+
+# ----- the entry points ---------------------------------------------------------------
+
+def answer(kb: Any, frame: Frame, *, routes: Router | None = None) -> Answer:
+    """Answer one question frame from the KB, or note one stated fact (see the module doc).
+
+    Args:
+        kb: the open world (:class:`kb.store.WorldKB`).
+        frame: a frame for which :func:`about_the_map` is True.
+        routes: plans a route (``routes(source, target)``, source None: from the robot), for
+            "how far" and "the way to"; None in a world without a metric map.
+
+    Never raises for a bad or unknown name: the answer then asks back
+    (:attr:`Answer.asks`) or says what the robot does not know.
+    """
+    how = _state if not frame.question else _ANSWERS.get(frame.name)
+    if how is None:
+        return Answer(frame, f"I cannot answer a {frame.name.value.lower()} question yet.")
+    try:
+        return how(kb, frame) if how is _state else how(kb, frame, routes)
+    except _Ask as ask:
+        g = ask.grounding
+        return Answer(frame, g.question or "Which one do you mean?", g.goal, g)
+    except _Cannot as exc:
+        return Answer(frame, str(exc))
+    except SemmapError as exc:  # the KB refused a goal (a world being changed meanwhile, ...)
+        return Answer(frame, f"Sorry, I could not look that up: {exc}".replace("\n", " "))
+
+
+_ANSWERS: dict[FrameName, Callable[[Any, Frame, Router | None], Answer]] = {
+    FrameName.LOCATING: _locating,
+    FrameName.BEING_LOCATED: lambda kb, f, r: _being_located(kb, f),
+    FrameName.EXISTENCE: lambda kb, f, r: _existence(kb, f),
+    FrameName.QUANTITY: lambda kb, f, r: _quantity(kb, f),
+    FrameName.STATE_OF_ENTITY: lambda kb, f, r: _yes_no(kb, f),
+    FrameName.COLOR: lambda kb, f, r: _yes_no(kb, f) if not (f.get("COLOR") or "").lower().startswith(("what", "which"))
+    else _attribute(kb, f),
+    FrameName.SUBSTANCE: lambda kb, f, r: _yes_no(kb, f) if not (f.get("SUBSTANCE") or "").lower().startswith(
+        ("what", "which")) else _attribute(kb, f),
+    FrameName.DIMENSION: lambda kb, f, r: _dimension(kb, f),
+    FrameName.TYPE: lambda kb, f, r: _type(kb, f),
+    FrameName.CATEGORIZATION: lambda kb, f, r: _categorization(kb, f),
+    FrameName.ADJACENCY: lambda kb, f, r: _adjacency(kb, f),
+    FrameName.DISTANCE: _distance,
+    FrameName.MOTION: _way,
+}
+
+
+# ----- the goal from the words alone (semmap parse --json: no world) -------------------
+
+def _guess_symbol(phrase: str) -> str:
+    words = normalise_phrase(phrase).split()
+    return (words[0] + "".join(w[:1].upper() + w[1:] for w in words[1:])) if words else "_"
+
+
+def _guess_class(phrase: str) -> str:
+    words = _singular(_strip_parts(phrase)).split()
+    return "".join(w[:1].upper() + w[1:] for w in words) or "_"
+
+
+def goal_of(frame: Frame) -> Compound | None:
+    """The Prolog goal a question or fact asks, written from its words alone (no world).
+
+    Names are spelt as the KB spells them by convention (``phd room`` -> ``phdRoom``,
+    ``desks`` -> ``'Desk'``); in a world the answer grounds them through ``label/2``
+    first, so ``semmap run --json`` shows the goal actually run.
+    """
+    if not about_the_map(frame):
+        return None
+    n = frame.name
+    g = frame.get
+    if not frame.question:
+        kv = _fact_value(frame)
+        return term("property", _guess_symbol(g("ENTITY") or ""), kv[0] if kv else Var("Key"), kv[1] if kv else Var("V"))
+    if n is FrameName.LOCATING:
+        phrase = g("SOUGHT_ENTITY") or ""
+        if normalise_phrase(phrase) in _ROBOT or phrase.lower() in _ROBOT:
+            return term("robot_pose", Var("Pose"))
+        return term("located_in", _guess_symbol(phrase), Var("Area"))
+    if n is FrameName.BEING_LOCATED:
+        return term("findall", Var("X"), term("located_in", Var("X"), _guess_symbol(g("LOCATION") or "")), Var("L"))
+    if n in (FrameName.QUANTITY, FrameName.EXISTENCE):
+        phrase = g("INDIVIDUALS") or g("ENTITY") or ""
+        place = g("LOCATION") or g("PLACE")
+        area = _guess_symbol(place) if place and normalise_phrase(place) not in _EVERYWHERE else None
+        if _rooms_word(phrase):
+            return _area_goal(None)
+        return _count_goal(_guess_class(phrase), area)
+    if n in (FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE):
+        key = {FrameName.COLOR: "color", FrameName.SUBSTANCE: "material"}.get(n)
+        if key is None:
+            kv = _state_word(g("STATE") or "")
+            key = kv[0] if kv else Var("Key")
+        return term("property_source", _guess_symbol(g("ENTITY") or ""), key, Var("V"), Var("Source"))
+    if n is FrameName.DIMENSION:
+        return term("property_source", _guess_symbol(g("OBJECT") or ""), "size", Var("V"), Var("Source"))
+    if n is FrameName.TYPE:
+        return term("instance_of", _guess_symbol(g("ITEM") or ""), Var("Class"))
+    if n is FrameName.CATEGORIZATION:
+        return term("isa", _guess_symbol(g("ITEM") or ""), _guess_class(g("CATEGORY") or ""))
+    if n is FrameName.ADJACENCY:
+        area = _guess_symbol(g("GROUND") or "")
+        return Compound(";", (term("door_between", Var("Door"), area, Var("Room")),
+                              term("door_between", Var("Door"), Var("Room"), area)))
+    if n in (FrameName.DISTANCE, FrameName.MOTION):
+        return _and(term("robot_pose", Var("From")), term("position", _guess_symbol(g("GOAL") or ""), Var("To")))
+    return None

@@ -1,0 +1,216 @@
+"""Talking about the map: questions answered from the KB, facts stated, the robot's words."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from kb.store import WorldKB
+from kb.terms import Var, term
+from semmap.dialogue import Dialogue
+
+ROOT = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("bench_questions", ROOT / "bench" / "questions.py")
+bench = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bench)
+
+DEV = bench.load_set("dev")
+
+
+@pytest.fixture(scope="module")
+def examples(tmp_path_factory):
+    """Both examples, built once (copy before writing)."""
+    from semmap.cli_mapping import init_example
+    out = {}
+    for name in ("office", "home"):
+        path = tmp_path_factory.mktemp(name) / "world"
+        init_example(path, name)
+        out[name] = path
+    return out
+
+
+@pytest.fixture(scope="module")
+def sessions(examples, tmp_path_factory):
+    """One robot session per example, on a copy, for the questions (which must change nothing)."""
+    from semmap.robot import RobotSession
+    out, kbs = {}, []
+    for name, path in examples.items():
+        copy = tmp_path_factory.mktemp(f"q-{name}") / "world"
+        shutil.copytree(path, copy)
+        kb = WorldKB.open(copy)
+        kbs.append(kb)
+        s = RobotSession(kb)
+        s.start()
+        out[name] = s
+    yield out
+    for kb in kbs:
+        kb.close()
+
+
+def _world_files(path: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(path.iterdir()) if p.is_file() and p.name != ".lock"}
+
+
+@pytest.mark.parametrize("item", [it for it in DEV if "fact" not in it and not it["kind"].startswith("statement")],
+                         ids=lambda it: f"{it['world']}-{it['text']}")
+def test_dev_question_is_answered_right_from_the_kb(item, sessions):
+    s = sessions[item["world"]]
+    route = bench._route_length(s, item["route"]) if "route" in item else None
+    turn = s.handle(item["text"])
+    s.dialogue.pending = None
+    assert bench.judge(item, turn.reply, turn.question, s.kb, route), turn.reply
+    assert "\n" not in turn.reply
+
+
+@pytest.mark.parametrize("item", [it for it in DEV if "fact" in it or it["kind"].startswith("statement")],
+                         ids=lambda it: f"{it['world']}-{it['text']}")
+def test_dev_statement_updates_the_world_or_asks(item, examples, tmp_path):
+    from semmap.robot import RobotSession
+    path = tmp_path / "world"
+    shutil.copytree(examples[item["world"]], path)
+    with WorldKB.open(path) as kb:
+        s = RobotSession(kb)
+        s.start()
+        before = _world_files(path)
+        turn = s.handle(item["text"])
+        assert bench.judge(item, turn.reply, turn.question, kb), turn.reply
+        if item.get("ask"):
+            assert _world_files(path) == before  # asking back changes nothing
+    if "fact" in item:
+        with WorldKB.open(path, readonly=True) as kb:  # journaled: it is there after reopening
+            assert kb.ask(kb.parse_term(item["fact"]))
+
+
+def test_questions_leave_the_world_folder_byte_identical(examples, tmp_path):
+    path = tmp_path / "world"
+    shutil.copytree(examples["office"], path)
+    before = _world_files(path)
+    with WorldKB.open(path) as kb:
+        d = Dialogue(kb)
+        for it in DEV:
+            if it["world"] == "office" and "fact" not in it and not it["kind"].startswith("statement"):
+                d.handle(it["text"])
+                d.pending = None
+    assert _world_files(path) == before
+
+
+def test_a_stated_fact_keeps_the_old_value_in_the_history(examples, tmp_path):
+    path = tmp_path / "world"
+    shutil.copytree(examples["home"], path)
+    with WorldKB.open(path) as kb:
+        turn = Dialogue(kb).handle("the vase is red now")
+        assert turn.action == "STATE" and "red" in turn.reply and "blue" in turn.reply
+        hist = kb.query(term("object_history", "vase1", Var("Old"), Var("T")))
+        assert [h["Old"].args for h in hist] == [("color", "blue")]
+        assert kb.query_one(term("property_source", "vase1", "color", Var("V"), Var("S"))) == {"V": "red", "S": "own"}
+    assert "vase1" in (path / "journal.pl").read_text(encoding="utf-8")
+
+
+def test_a_question_is_never_acknowledged_as_a_statement(sessions):
+    s = sessions["office"]
+    for text in ("is the window open?", "what colour is the sofa?", "is the coffee machine on"):
+        reply = s.handle(text).reply
+        assert "noted" not in reply.lower() and "thanks" not in reply.lower()
+
+
+def test_an_ambiguous_name_asks_which_and_the_answer_is_used(sessions):
+    s = sessions["home"]
+    turn = s.handle("is the window open?")
+    assert turn.question and turn.reply.startswith("Which window")
+    turn = s.handle("the one in the kitchen")
+    assert turn.reply == "No, the window in the kitchen is closed.", turn.reply
+
+
+def test_a_domain_default_is_said_as_such(sessions):
+    reply = sessions["home"].handle("what colour is the fridge?").reply
+    assert "white" in reply and "domain's default" in reply and "not seen" in reply
+
+
+def test_the_domain_hint_is_typical_not_a_world_fact(sessions):
+    reply = sessions["office"].handle("is there a printer?").reply
+    assert reply.startswith("No") and "usually" in reply and "typical" in reply
+
+
+def test_counting_goes_through_isa(sessions):
+    s = sessions["office"]
+    assert "10" in s.handle("how many pieces of furniture are there?").reply or \
+        "ten" in s.handle("how many pieces of furniture are there?").reply
+
+
+def test_a_statement_in_a_read_only_world_changes_nothing(examples):
+    before = _world_files(examples["office"])
+    with WorldKB.open(examples["office"], readonly=True) as kb:
+        reply = Dialogue(kb).handle("the sofa is blue").reply
+    assert "read-only" in reply
+    assert _world_files(examples["office"]) == before
+
+
+def test_nothing_parsed_gets_no_diagnostic_and_the_closest_thing(sessions):
+    s = sessions["office"]
+    reply = s.handle("blorp the phd room zzz").reply
+    assert reply.startswith("I did not understand") and "phd room" in reply
+    assert "character" not in reply and "^" not in reply and "grammar" not in reply
+
+
+def test_debug_mode_adds_the_diagnostic(examples, monkeypatch):
+    monkeypatch.setenv("SEMMAP_DEBUG", "1")
+    with WorldKB.open(examples["office"], readonly=True) as kb:
+        reply = Dialogue(kb).handle("blorp zzz").reply
+    assert reply.startswith("I did not understand") and "[debug: cannot understand" in reply
+
+
+def test_an_injected_name_is_only_a_strange_name(sessions):
+    turn = sessions["office"].handle("where is the x), halt, (true")
+    assert turn.reply and "\n" not in turn.reply
+    sessions["office"].dialogue.pending = None
+
+
+def test_parse_json_shows_the_goal(capsys):
+    from semmap.cli import main
+    assert main(["parse", "how many desks are there in the phd room?", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    frame = out["frames"][0]
+    assert frame["frame"] == "QUANTITY" and frame["question"] is True
+    assert frame["goal"] == "aggregate_all(count,','(object(X,_P,_Q),','(isa(X,'Desk'),located_in(X,phdRoom))),N)"
+
+
+def test_run_json_turn_shows_the_goal_run(examples, tmp_path, capsys):
+    from semmap.cli import main
+    path = tmp_path / "world"
+    shutil.copytree(examples["office"], path)
+    script = tmp_path / "s.txt"
+    script.write_text("where is the sofa?\n", encoding="utf-8")
+    assert main(["run", "-w", str(path), str(script), "--json"]) == 0
+    turns = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert turns[-1]["grounding"][0]["goal"] == "located_in(sofa1,Area)"
+    assert turns[-1]["reply"] == "The sofa is in the corridor."
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.text(min_size=1, max_size=60))
+def test_any_text_is_one_line_or_one_question(sessions, text):
+    s = sessions["home"]
+    turn = s.dialogue.handle(text)
+    s.dialogue.pending = None
+    s.dialogue.proposal = None
+    assert turn.reply and "\n" not in turn.reply.strip()
+    assert "Traceback" not in turn.reply and "at character" not in turn.reply
+
+
+def test_a_question_while_the_robot_waits_for_yes_keeps_its_question(office):
+    from semmap.behaviour import State
+    from semmap.robot import RobotSession
+    with WorldKB.open(office) as kb:
+        s = RobotSession(kb)
+        s.start()
+        replies = [s.handle(line).reply for line in
+                   ["go to the printer", "yes", "[walks to printer1]", "[points at printer1]", "this is the printer"]]
+        assert replies[-1] == "Is this the printer?"
+        assert s.handle("where is the sofa?").reply == "The sofa is in the corridor."
+        assert s.run.in_state(State.CONFIRM)
+        assert s.handle("yes").action == "CONFIRM"  # the yes still answers "Is this the printer?"
