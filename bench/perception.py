@@ -35,7 +35,7 @@ from sklearn.cluster import DBSCAN
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from perception.camera import PerceptionError, depth_to_points, optical_to_map_matrix, transform_points  # noqa: E402
-from perception.dot import BackgroundModel, DotDetector  # noqa: E402
+from perception.dot import BackgroundModel, DotConfig, DotDetector  # noqa: E402
 from perception.people import DistanceMap, PersonDetector  # noqa: E402
 from perception.pose import angle_difference, estimate_pose, normal_to_theta  # noqa: E402
 from perception.segment import segment_surface  # noqa: E402
@@ -47,7 +47,12 @@ def _ms(values: list[float]) -> float:
     return float(np.median(values) * 1000.0) if values else float("nan")
 
 
-def bench_dot(scenes: int, frames: int) -> dict:
+PAPER_BAND = DotConfig(laser_hue=(41, 69), laser_s_max=120)
+"""The detector with the background model's wider colour band shrunk to the paper's thresholds."""
+
+
+def bench_dot(scenes: int, frames: int, config: DotConfig = DotConfig()) -> dict:
+    """Dot precision, recall, position and pose errors with detector settings ``config``."""
     tp = fp = fn = tn = 0
     pos_err: list[float] = []
     theta_err: list[float] = []
@@ -61,8 +66,8 @@ def bench_dot(scenes: int, frames: int) -> dict:
         scene, pose, mount = random_scene(1000 + seed)
         r = render(scene, pose, mount)
         rng = np.random.default_rng(seed)
-        bg = BackgroundModel.build([make_frame(r, rng).bgr for _ in range(3)])
-        det = DotDetector(mount=mount, background=bg)
+        bg = BackgroundModel.build([make_frame(r, rng).bgr for _ in range(3)], config)
+        det = DotDetector(mount=mount, config=config, background=bg)
         m = optical_to_map_matrix(mount, pose)
         up = tuple(mount.up_in_optical())
         for k in range(frames):
@@ -204,6 +209,10 @@ def main() -> int:
         return 0
     t0 = time.perf_counter()
     d = bench_dot(args.scenes, args.frames)
+    # the baseline: the paper's HSV band alone, also with the background model (no wider band
+    # for clipped cores and surface-tinted dots, no green-gain test); same scenes and frames
+    paper = bench_dot(args.scenes, args.frames, PAPER_BAND)
+    d.update(dot_precision_paper_band=paper["dot_precision"], dot_recall_paper_band=paper["dot_recall"])
     p = bench_people(args.scans)
     hard = bench_people(args.scans, small_boxes=True)
     p["people_small_boxes_precision"] = hard["people_precision"]
@@ -211,6 +220,8 @@ def main() -> int:
     print(f"dot: {d['dot_frames']} frames ({d['dot_with']} with the dot, {d['dot_without']} without)")
     print(f"  precision {d['dot_precision']:.4f}  recall {d['dot_recall']:.4f}   (goal >= 0.99 each; "
           f"{d['dot_false_positives']} false positives, {d['dot_misses']} misses)")
+    print(f"  baseline, the paper's HSV band alone (40 < H < 70, S < 120, V > 230) with the background model: "
+          f"precision {d['dot_precision_paper_band']:.4f}  recall {d['dot_recall_paper_band']:.4f}")
     print(f"  position error median {d['dot_pos_err_median_m'] * 100:.2f} cm, p95 "
           f"{d['dot_pos_err_p95_m'] * 100:.2f} cm   (goal <= 2 cm median, dots 1-3 m away)")
     print(f"  theta error median {d['theta_err_median_deg']:.2f} deg, p95 {d['theta_err_p95_deg']:.2f} deg "

@@ -1,230 +1,243 @@
 """Benchmark of the place pipeline of paper 001 on SYNTHETIC frames (sim/placesynth.py).
 
-Uses the real floor plan Freiburg52_scan (../shared/data/rooms, 10 true rooms)
-with synthetic, category-textured frames.  Prints:
+Every floor plan of ../shared/data/rooms (real plans, synthetic category-textured frames).
+Prints, each figure beside its baseline or the paper's:
 
-1. 10-fold cross-validated place classification accuracy, Neural Gas vs
-   k-means vocabulary (paper 001: 96.62 % on COLD; ours is synthetic);
-   plus accuracy on a second tour under new lighting (same building);
-2. place recognition frames/s on 640x480 frames (SIFT on the frame scaled to
-   320 px, the default) against the baseline of SIFT on the full frame;
-3. ANG build time for a 10,000-frame trajectory (precomputed histograms and
-   margins), against the baseline of the TM alone;
-4. ANG checks against the plans' ground truth (used only to score), on
-   Freiburg52_scan (10 rooms) and office_a (27 rooms; a 20-leg tour), each
-   over three test tours (SEEDS: own wander points, camera sway and
-   lighting; one recogniser per plan, trained on the seed-0 training tour):
-   edges only between physically adjacent rooms, doors crossed that have an
-   edge, no place spanning two rooms (under 80 % of its vertices in, or
-   within DOORWAY of, its main room), rooms found, no room split into
-   several places, no place with a wrong label, same-label rooms each their
-   own place.  Each run's failing checks are counted, against the baseline
-   of the MST cut alone (no temporal links, bursts or absorption) on the same
-   LSTM and TAM;
-5. route query time, against the baseline of the place-level Dijkstra alone;
-6. localisation accuracy (summed L2 as in the paper vs mean L2).
+1. **place classification, leak-free** (Freiburg52_scan, 320x240): frames of three
+   training tours (own wander points, sway and lighting) cut into contiguous tour
+   segments of SEGMENT_M metres; 10 folds of whole segments (segment k in fold k mod 10),
+   the training side purged of frames within GAP_M metres of the test segments; inside
+   each training fold the Neural Gas vocabulary is learnt and C and gamma are chosen by an
+   inner 3-fold CV over segments (the paper: "10-fold cross validation ... considering
+   also the search for the optimal parameters"); the old protocol (vocabulary on every
+   frame, shuffled frames, C = 100) is the baseline.  Paper 001 on COLD: 96.62 %;
+2. **cross-building**: the model learnt on all of Freiburg52_scan's training frames, tested
+   on frames of another generated building (office_a: another plan, other rooms' looks),
+   on the categories both have;
+3. **ANG checks on every plan, several seeds**: one recogniser per plan (its own training
+   tour, 160x120 frames, the same settings for every plan), then for each test tour (SEEDS)
+   the ANG with paper 001's rules alone (``paper_only=True``), with the default (paper +
+   the extra rules of ``mapping.placetypes.EXTRA_RULES``), and with the default less each
+   extra rule (the ablation); failing checks counted per check, per plan and seed.  The
+   rules were developed on DEVELOPMENT_PLANS only; the other plans are held out and
+   reported apart;
+4. recognition frames/s on 640x480, ANG build time for 10,000 frames, route query time
+   (each against its baseline);
+5. localisation (summed L2, the paper's, vs mean L2), and how often the summed rule picks
+   the same-label place with the fewest vertices.
 
-Ends with one JSON line of all figures.  Run: .venv/bin/python bench/places.py
+Figures repeat: fixed seeds, one thread for BLAS, OpenMP and OpenCV (timings excepted).
+Ends with one JSON line.  ``--write-docs`` also writes docs/places_figures.json and the
+generated section of docs/places.md (between its ``bench:places`` markers).  ``--quick``
+runs a small subset (two plans, one seed) for a smoke test.  ``--rules a,b`` adds one
+more configuration: the paper plus the named extra rules.
+
+Run: .venv/bin/python bench/places.py [--write-docs]
 """
 
 from __future__ import annotations
 
-import json
-import sys
-import time
-from pathlib import Path
+import os
 
-import networkx as nx
-import numpy as np
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
 
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+import json  # noqa: E402
+import re  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import cv2  # noqa: E402
+import networkx as nx  # noqa: E402
+import numpy as np  # noqa: E402
+
+cv2.setNumThreads(1)
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mapping.placegraph import AugmentedNavigationGraph, PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
-from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, VocabularyMethod  # noqa: E402
+from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
+from mapping.placetypes import EXTRA_RULES  # noqa: E402
+from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod  # noqa: E402
 from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 
 ROOMS = ROOT.parent / "shared" / "data" / "rooms"
-SIZE = (320, 240)  # frames for training / CV / the graph (speed on a busy 2-core machine)
+DOCS = ROOT / "docs" / "places.md"
+FIGURES = ROOT / "docs" / "places_figures.json"
+CV_SIZE = (320, 240)  # frames of the classification figures
+ANG_SIZE = (160, 120)  # frames of the ANG checks (15 plans x 3 seeds on a busy 2-core machine)
 SEEDS = (0, 1, 2)  # test tours (wander points, camera sway, lighting) for the ANG checks
-N_CHECKS = 7  # ANG checks per map and seed
+DEVELOPMENT_PLANS = ("Freiburg52_scan", "office_a")  # the plans the extra rules were developed on
+TOUR = {"wander": 1, "max_rooms": 8}  # the same tour settings for every plan
+N_WORDS = 100
+SEGMENT_M = 4.0  # metres of tour per CV segment
+GAP_M = 1.0  # training frames this near a test segment (along the tour) are left out
+C_GRID = (1.0, 10.0, 100.0, 1000.0)
+GAMMA_GRID = (0.25, 1.0, 4.0)  # times the "scale" width 1 / (N_Q var(H))
 DOORWAY = 0.4  # metres: a vertex this near a room counts as at that room's door
+CHECKS = ("edges_between_non_adjacent_rooms", "doors_crossed_without_an_edge", "places_spanning_two_rooms",
+          "rooms_not_found", "rooms_split_into_several_places", "places_with_a_wrong_label", "same_label_rooms_not_split")
 
 
-def main() -> None:
-    out: dict = {"synthetic": True, "map": "Freiburg52_scan", "frame_size_cv": f"{SIZE[0]}x{SIZE[1]}"}
-    plan = floor_plan_from_images(ROOMS / "Freiburg52_scan.png", ROOMS / "Freiburg52_scan_gt_segmentation.png", seed=1)
-    print(f"map Freiburg52_scan: {len(plan.room_ids)} rooms, categories {sorted(set(plan.categories.values()))} (SYNTHETIC frames)")
+def plans(names=None):
+    """Every floor plan of ROOMS (name -> FloorPlan), categories drawn with seed 1."""
+    names = names or sorted(p.name[: -len("_gt_segmentation.png")] for p in ROOMS.glob("*_gt_segmentation.png"))
+    return {n: floor_plan_from_images(ROOMS / f"{n}.png", ROOMS / f"{n}_gt_segmentation.png", seed=1) for n in names}
 
-    # 1. cross-validated classification --------------------------------------------------
-    train = plan_tour(plan, step=0.5, seed=1)
-    render = SceneRenderer(plan, SIZE, seed=1)
+
+# ------------------------------------------------------------------------ 1. classification
+
+
+def tour_frames(plan, size, seeds, step=0.5, wander=2, world_seed=0):
+    """Descriptors, labels, segment ids and frame positions of training tours, one per seed."""
     ext = SiftExtractor()
-    t0 = time.perf_counter()
-    desc = [ext(render.render(p, r, i)) for i, (p, r) in enumerate(zip(train.poses, train.rooms))]
-    labels = np.array([plan.categories[int(r)] for r in train.rooms])
-    print(f"{len(desc)} training frames, SIFT {1000 * (time.perf_counter() - t0) / len(desc):.1f} ms/frame")
+    desc, labels, segs, order = [], [], [], []
+    for k, seed in enumerate(seeds):
+        t = plan_tour(plan, step=step, seed=seed, wander=wander)
+        r = SceneRenderer(plan, size, seed=seed, world_seed=world_seed)
+        s = np.arange(len(t)) * step
+        desc += [ext(r.render(p, q, i)) for i, (p, q) in enumerate(zip(t.poses, t.rooms))]
+        labels += [plan.categories[int(q)] for q in t.rooms]
+        segs += (100_000 * k + (s // SEGMENT_M).astype(int)).tolist()
+        order += (1e6 * k + s).tolist()  # metres along the tour (tours far apart)
+    return desc, np.asarray(labels), np.asarray(segs), np.asarray(order)
+
+
+def _vocabulary(desc, seed=0):
+    return PlaceModel.learn_vocabulary(desc, N_WORDS, VocabularyMethod.NEURAL_GAS, max_samples=15000, seed=seed)
+
+
+def _fit_best(H, y, groups):
+    """C and gamma by a 3-fold CV over segments (inner), then the classifier on all of H."""
+    var = H.var()
+    scale = 1.0 / (H.shape[1] * var) if var > 0 else 1.0
+    uniq = np.unique(groups)
+    inner = [np.isin(groups, uniq[k::3]) for k in range(3)]
+    best, best_acc = (100.0, scale), -1.0
+    for c in C_GRID:
+        for g in GAMMA_GRID:
+            accs = []
+            for te in inner:
+                if len(set(y[~te].tolist())) < 2 or not te.any():
+                    continue
+                clf = PlaceClassifier(C=c, gamma=g * scale).fit(H[~te], y[~te])
+                accs.append(np.mean(np.asarray(clf.predict(H[te])) == y[te]))
+            acc = float(np.mean(accs)) if accs else 0.0
+            if acc > best_acc + 1e-12:
+                best, best_acc = (c, g * scale), acc
+    return PlaceClassifier(C=best[0], gamma=best[1]).fit(H, y), best
+
+
+def fold_masks(segs, order, folds=10):
+    """(train, test) boolean masks: whole segments k with k mod ``folds`` = f in test fold f;
+    the training side without the frames within GAP_M metres (along the tour) of a test frame."""
+    uniq = np.unique(segs)
+    for f in range(folds):
+        test = np.isin(segs, uniq[f::folds])
+        if test.any():
+            near = np.abs(order[:, None] - order[test][None, :]).min(axis=1) <= GAP_M
+            yield ~test & ~near, test
+
+
+def leak_free_cv(desc, labels, segs, order, folds=10):
+    """Accuracy per fold, the protocol of section 1 of the module docstring."""
+    accs, chosen = [], []
+    for train, test in fold_masks(segs, order, folds):
+        voc = _vocabulary([desc[i] for i in np.flatnonzero(train)])
+        H = np.stack([voc.histogram(d) for d in desc])
+        clf, (c, g) = _fit_best(H[train], labels[train], segs[train])
+        accs.append(float(np.mean(np.asarray(clf.predict(H[test])) == labels[test])))
+        chosen.append([float(c), round(float(g), 4)])
+    return accs, chosen
+
+
+def shuffled_cv(desc, labels, folds=10):
+    """The old protocol (the baseline): vocabulary on every frame, shuffled stratified folds, C = 100."""
     from sklearn.model_selection import StratifiedKFold
 
-    models = {}
-    for method in (VocabularyMethod.KMEANS, VocabularyMethod.NEURAL_GAS):
-        t0 = time.perf_counter()
-        voc = PlaceModel.learn_vocabulary(desc, 100, method, max_samples=15000)
-        tv = time.perf_counter() - t0
-        H = np.stack([voc.histogram(d) for d in desc])
-        accs = []
-        for tr, te in StratifiedKFold(10, shuffle=True, random_state=0).split(H, labels):
-            clf = PlaceClassifier(C=100).fit(H[tr], labels[tr])
-            accs.append(np.mean(np.array(clf.predict(H[te])) == labels[te]))
-        key = method.value.replace("-", "_")
-        out[f"cv_accuracy_{key}"] = round(100 * float(np.mean(accs)), 2)
-        out[f"cv_std_{key}"] = round(100 * float(np.std(accs)), 2)
-        out[f"vocabulary_seconds_{key}"] = round(tv, 2)
-        print(f"10-fold CV accuracy, {method.value:10s} vocabulary: {100 * np.mean(accs):.2f} % +- {100 * np.std(accs):.2f} (vocabulary {tv:.1f} s)")
-        models[method] = PlaceModel(voc, PlaceClassifier(C=100).fit(H, labels), ext, method)
-    print(f"  ratio neural-gas / k-means accuracy: {out['cv_accuracy_neural_gas'] / out['cv_accuracy_kmeans']:.3f}  (paper 001 on COLD: 96.62 %)")
-    model = models[VocabularyMethod.NEURAL_GAS]
+    voc = _vocabulary(desc)
+    H = np.stack([voc.histogram(d) for d in desc])
+    accs = []
+    for tr, te in StratifiedKFold(folds, shuffle=True, random_state=0).split(H, labels):
+        clf = PlaceClassifier(C=100).fit(H[tr], labels[tr])
+        accs.append(float(np.mean(np.asarray(clf.predict(H[te])) == labels[te])))
+    return accs
 
-    # 2. recognition speed on 640x480 ----------------------------------------------------
-    big = SceneRenderer(plan, (640, 480), seed=4)
-    frames = [big.render(train.poses[i], train.rooms[i], i) for i in range(0, 40)]
+
+def classification(plan, other, out):
+    """Sections 1 and 2; returns the model learnt on all training frames of ``plan``."""
     t0 = time.perf_counter()
-    for f in frames:
-        model.recognise(f)
-    fps = len(frames) / (time.perf_counter() - t0)
-    full = PlaceModel(model.vocabulary, model.classifier, SiftExtractor(max_side=0), model.method)
-    t0 = time.perf_counter()
-    for f in frames[:15]:
-        full.recognise(f)
-    fps_full = 15 / (time.perf_counter() - t0)
-    out.update(recognition_fps_640x480=round(fps, 1), recognition_fps_640x480_full_res_sift=round(fps_full, 1))
-    print(f"place recognition on 640x480: {fps:.1f} frames/s (goal >= 10); baseline SIFT at full resolution {fps_full:.1f} frames/s; ratio {fps / fps_full:.2f}")
-
-    # 3. ANG build speed ------------------------------------------------------------------
-    step = 0.2
-    tour, recs = recognised_tour(plan, model, 0)
-    truth = np.array([plan.categories[int(r)] for r in tour.rooms])
-    out["new_tour_frame_accuracy"] = round(100 * float(np.mean([r.label == t for r, t in zip(recs, truth)])), 2)
-    print(f"frame accuracy on a new tour of the same building (new lighting): {out['new_tour_frame_accuracy']:.2f} %")
-    Hs = np.stack([r.histogram for r in recs])
-    Ms = np.stack([r.margins for r in recs])
-    # A 10,000-frame trajectory, the same route at 0.04 m, each frame with the precomputed
-    # observation of the nearest recognised frame along it plus a little histogram noise.
-    long = plan_tour(plan, step=0.04, seed=0)
-    s_long = np.arange(len(long)) * 0.04
-    nearest = np.clip(np.round(s_long / step).astype(int), 0, len(Hs) - 1)
-    rng = np.random.default_rng(0)
-    H_long = np.abs(Hs[nearest] + rng.normal(0, 0.003, (len(long), Hs.shape[1])))
-    M_long = Ms[nearest]
-    n_long = min(len(long), 10_000)
-    t0 = time.perf_counter()
-    b_long = PlaceGraphBuilder(model.classes, PlaceGraphParams())
-    b_long.add_many(long.poses[:n_long], H_long[:n_long], M_long[:n_long])
-    b_long.flush()
-    b_long.ang()
-    t_build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    tm = TopologicalMap(1.0)
-    for x, y, _ in long.poses[:n_long]:
-        tm.update(x, y, "x")
-    t_tm = time.perf_counter() - t0
-    out.update(ang_frames=n_long, ang_build_seconds=round(t_build, 3), tm_only_seconds=round(t_tm, 3))
-    print(f"ANG build for {n_long} frames: {t_build:.2f} s (goal <= 5 s); baseline TM alone {t_tm:.3f} s; ratio {t_build / max(t_tm, 1e-9):.1f}")
-
-    # 4. ANG checks over seeds, on two floor plans ------------------------------------------
-    plan2 = floor_plan_from_images(ROOMS / "office_a.png", ROOMS / "office_a_gt_segmentation.png", seed=1)
-    train2 = plan_tour(plan2, step=0.6, seed=1, wander=0)
-    r2 = SceneRenderer(plan2, SIZE, seed=1)
-    model2 = PlaceModel.train((r2.render(p, r, i) for i, (p, r) in enumerate(zip(train2.poses, train2.rooms))),
-                              [plan2.categories[int(r)] for r in train2.rooms], n_words=100, method=VocabularyMethod.NEURAL_GAS, C=100, extractor=SiftExtractor())
-    print(f"map office_a: {len(plan2.room_ids)} rooms, {len(train2)} training frames")
-    baseline = PlaceGraphParams(temporal=False, burst_travel=0, absorb_reach=0)  # the MST cut alone
-    failing = {"Freiburg52_scan": [], "office_a": []}
-    failing_base = {"Freiburg52_scan": [], "office_a": []}
-    kept = None
-    for seed in SEEDS:
-        for name, pl, mdl, kw in (("Freiburg52_scan", plan, model, {}), ("office_a", plan2, model2, {"wander": 0, "max_rooms": 20})):
-            if name == "Freiburg52_scan" and seed == 0:
-                t, rc = tour, recs
-            else:
-                t, rc = recognised_tour(pl, mdl, seed, **kw)
-            acc = 100 * float(np.mean([r.label == pl.categories[int(q)] for r, q in zip(rc, t.rooms)]))
-            H, M = np.stack([r.histogram for r in rc]), np.stack([r.margins for r in rc])
-            b = PlaceGraphBuilder(mdl.classes, PlaceGraphParams())
-            b.add_many(t.poses, H, M)
-            b.flush()
-            ang = b.ang()
-            print(f"{name} seed {seed}: {len(t)}-frame tour through {len(set(t.rooms.tolist()))} rooms, frame accuracy {acc:.2f} %, "
-                  f"{len(b.topological_map)} TM vertices, {len(b.vertices)} LSTM vertices, {len(ang.places)} places")
-            res = ang_checks(pl, b, ang, t, name)
-            base = AugmentedNavigationGraph.build(b.vertices, b.histograms, b.tam, baseline, b.associations, b.odometer, b.frame_labels)
-            res_base = ang_checks(pl, b, base, t, name, quiet=True)
-            failing[name].append(len(res["failing"]))
-            failing_base[name].append(len(res_base["failing"]))
-            print(f"  failing checks: {len(res['failing'])} {res['failing'] or ''}; baseline MST cut alone: {len(res_base['failing'])} {res_base['failing'] or ''}")
-            prefix = f"{name}_seed{seed}"
-            out[f"{prefix}_frame_accuracy"] = round(acc, 2)
-            out.update({f"{prefix}_{k}": v for k, v in res.items() if k != "failing"})
-            out[f"{prefix}_failing_checks"] = len(res["failing"])
-            out[f"{prefix}_failing_checks_mst_only"] = len(res_base["failing"])
-            if name == "Freiburg52_scan" and seed == 0:
-                kept = b, ang
-                for p in ang.places:
-                    print(f"  {p.name:14s} {len(p.vertices):3d} vertices")
-    for name in failing:
-        out[f"{name}_failing_checks_total"] = sum(failing[name])
-        out[f"{name}_failing_checks_total_mst_only"] = sum(failing_base[name])
-        print(f"ANG checks {name} over seeds {list(SEEDS)}: failing checks {failing[name]} (total {sum(failing[name])} of {len(SEEDS) * N_CHECKS}); "
-              f"baseline MST cut alone {failing_base[name]} (total {sum(failing_base[name])})")
-    b, ang = kept
-    out.update(graph_tour_frames=len(tour), lstm_vertices=len(b.vertices), places=len(ang.places))
-
-    # 5. route queries ---------------------------------------------------------------------
-    names = [p.name for p in ang.places]
-    pairs = [(a, c) for a in names for c in names if a != c]
-    ok = []
-    t0 = time.perf_counter()
-    for a, c in pairs:
-        try:
-            ok.append(ang.route(a, c))
-        except Exception:
-            pass
-    t_route = (time.perf_counter() - t0) / len(pairs)
-    t0 = time.perf_counter()
-    for a, c in pairs:
-        try:
-            nx.dijkstra_path(ang.nav, a, c, weight="weight")
-        except nx.NetworkXNoPath:
-            pass
-    t_dij = (time.perf_counter() - t0) / len(pairs)
-    out.update(route_ms=round(1000 * t_route, 3), route_dijkstra_only_ms=round(1000 * t_dij, 3), routes_found=len(ok), route_pairs=len(pairs))
-    print(f"route query: {1000 * t_route:.2f} ms (goal <= 5 ms) over {len(pairs)} pairs ({len(ok)} connected); baseline place-level Dijkstra alone {1000 * t_dij:.3f} ms; ratio {t_route / max(t_dij, 1e-12):.1f}")
-
-    room_of = {p.name: int(np.bincount([plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]).argmax()) for p in ang.places}
-
-    # 6. localisation ------------------------------------------------------------------------
-    probe = SceneRenderer(plan, SIZE, seed=9)
-    idx = range(0, len(tour), 8)
-    hits = {"sum": 0, "mean": 0}
-    n = 0
-    for i in idx:
-        rec = model.recognise(probe.render(tour.poses[i], tour.rooms[i], 10_000 + i))
-        n += 1
-        for agg in hits:
-            try:
-                hits[agg] += room_of[ang.localise(rec.histogram, rec.margins, model.classes, agg).name] == int(tour.rooms[i])
-            except Exception:
-                pass
-    out.update(localisation_accuracy_sum=round(100 * hits["sum"] / n, 2), localisation_accuracy_mean=round(100 * hits["mean"] / n, 2))
-    print(f"localisation (right room) over {n} new frames: summed L2 (paper) {100 * hits['sum'] / n:.1f} %, baseline mean L2 {100 * hits['mean'] / n:.1f} %")
-    print(json.dumps(out))
+    desc, labels, segs, order = tour_frames(plan, CV_SIZE, seeds=(1, 3, 5))
+    print(f"classification: {len(desc)} frames of 3 training tours, {len(np.unique(segs))} segments of {SEGMENT_M:g} m "
+          f"({time.perf_counter() - t0:.0f} s)")
+    accs, chosen = leak_free_cv(desc, labels, segs, order)
+    base = shuffled_cv(desc, labels)
+    out.update(cv_frames=len(desc), cv_segments=int(len(np.unique(segs))),
+               cv_accuracy=round(100 * float(np.mean(accs)), 2), cv_std=round(100 * float(np.std(accs)), 2),
+               cv_chosen_C_gamma=chosen, cv_accuracy_shuffled_baseline=round(100 * float(np.mean(base)), 2),
+               cv_std_shuffled_baseline=round(100 * float(np.std(base)), 2))
+    print(f"leak-free 10-fold CV (segments, vocabulary and C/gamma inside each fold): {out['cv_accuracy']:.2f} % +- {out['cv_std']:.2f}; "
+          f"baseline shuffled frames, vocabulary on all, C = 100: {out['cv_accuracy_shuffled_baseline']:.2f} %  (paper 001 on COLD: 96.62 %)")
+    print(f"  C, gamma chosen per fold: {chosen}")
+    voc = _vocabulary(desc)
+    H = np.stack([voc.histogram(d) for d in desc])
+    clf, best = _fit_best(H, labels, segs)
+    model = PlaceModel(voc, clf, SiftExtractor(), VocabularyMethod.NEURAL_GAS)
+    # 2. cross-building: office_a's rooms with other looks (world_seed 7), its own categories.
+    t = plan_tour(other, step=0.5, seed=0, wander=2)
+    r = SceneRenderer(other, CV_SIZE, seed=11, world_seed=7)
+    truth = [other.categories[int(q)] for q in t.rooms]
+    known = [i for i, c in enumerate(truth) if c in model.classes]
+    hits = [model.recognise(r.render(t.poses[i], t.rooms[i], i)).label == truth[i] for i in known]
+    same = plan_tour(plan, step=0.5, seed=7, wander=2)
+    rs = SceneRenderer(plan, CV_SIZE, seed=11, world_seed=0)
+    same_hits = [model.recognise(rs.render(p, q, i)).label == plan.categories[int(q)] for i, (p, q) in enumerate(zip(same.poses, same.rooms))]
+    out.update(cross_building_accuracy=round(100 * float(np.mean(hits)), 2), cross_building_frames=len(known),
+               cross_building_frames_unknown_category=len(truth) - len(known),
+               new_tour_same_building_accuracy=round(100 * float(np.mean(same_hits)), 2), model_C_gamma=[float(best[0]), round(float(best[1]), 4)])
+    print(f"cross-building (train Freiburg52_scan, test office_a with other looks, {len(known)} frames of shared categories): "
+          f"{out['cross_building_accuracy']:.2f} %; baseline a new tour of the same building: {out['new_tour_same_building_accuracy']:.2f} %")
+    return model
 
 
-def recognised_tour(plan, model, seed: int, **kw):
+# ------------------------------------------------------------------------ 3. ANG checks
+
+
+def configurations(extra_rules=None):
+    """name -> PlaceGraphParams: paper-only, default, default less each extra rule (and paper + ``extra_rules``)."""
+    base = PlaceGraphParams()
+    out = {"paper_only": PlaceGraphParams(paper_only=True), "default": base}
+    for rule, off in EXTRA_RULES.items():
+        out[f"default_without_{rule}"] = dataclasses.replace(base, **off)
+    if extra_rules:
+        off = {k: v for rule, vals in EXTRA_RULES.items() if rule not in extra_rules for k, v in vals.items()}
+        out["paper_plus_" + "+".join(extra_rules)] = dataclasses.replace(base, **off)
+    return out
+
+
+def plan_model(plan, size=ANG_SIZE):
+    """The recogniser of one plan: its own training tour (seed 1), the same settings for every plan."""
+    t = plan_tour(plan, step=0.5, seed=1, **TOUR)
+    r = SceneRenderer(plan, size, seed=1)
+    return PlaceModel.train((r.render(p, q, i) for i, (p, q) in enumerate(zip(t.poses, t.rooms))),
+                            [plan.categories[int(q)] for q in t.rooms], n_words=N_WORDS, method=VocabularyMethod.NEURAL_GAS,
+                            C=100, extractor=SiftExtractor())
+
+
+def recognised_tour(plan, model, seed: int, size=ANG_SIZE):
     """The seed's test tour of ``plan`` (its own wander points, sway and lighting), every frame recognised."""
-    tour = plan_tour(plan, step=0.2, seed=seed, **kw)
-    render = SceneRenderer(plan, SIZE, seed=2 + 10 * seed)
+    tour = plan_tour(plan, step=0.2, seed=seed, **TOUR)
+    render = SceneRenderer(plan, size, seed=2 + 10 * seed)
     return tour, [model.recognise(render.render(p, r, i)) for i, (p, r) in enumerate(zip(tour.poses, tour.rooms))]
+
+
+def build(model, tour, recs, params):
+    b = PlaceGraphBuilder(model.classes, params)
+    b.add_many(tour.poses, np.stack([r.histogram for r in recs]), np.stack([r.margins for r in recs]))
+    b.flush()
+    return b, b.ang()
 
 
 def rooms_near(plan, x: float, y: float, reach: float = DOORWAY) -> set[int]:
@@ -233,10 +246,10 @@ def rooms_near(plan, x: float, y: float, reach: float = DOORWAY) -> set[int]:
     return {plan.room_at(px, py) for px, py in pts}
 
 
-def ang_checks(plan, b, ang, tour, name: str, quiet: bool = False) -> dict:
+def ang_checks(plan, b, ang, tour) -> dict:
     """The ANG against the floor plan's ground truth (used only here, never in building).
 
-    The result's ``failing`` lists the checks that fail (at most N_CHECKS).
+    The result's ``failing`` lists the CHECKS that fail.
     """
     adjacent = room_adjacency(plan)
     visited = sorted(set(int(r) for r in tour.rooms))
@@ -248,9 +261,8 @@ def ang_checks(plan, b, ang, tour, name: str, quiet: bool = False) -> dict:
         # A vertex made in a doorway may fall just past the door line: it counts for its place's
         # main room when that room is within DOORWAY metres of it.
         purity[p.name] = float(np.mean([room_of[p.name] in rooms_near(plan, b.vertices[v].x, b.vertices[v].y) for v in p.vertices]))
-    # A place "spans two rooms" when under 80 % of its vertices are in (or at the door of) its main room.
     spans = [n for n, q in purity.items() if q < 0.8]
-    bad = sorted({tuple(sorted((a, c))) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent})
+    bad = {frozenset((room_of[a], room_of[c])) for (a, c) in ang.transitions if room_of[a] != room_of[c] and frozenset((room_of[a], room_of[c])) not in adjacent}
     crossed = {frozenset((int(a), int(c))) for a, c in zip(tour.rooms[:-1], tour.rooms[1:]) if a != c}
     linked = {frozenset((room_of[a], room_of[c])) for (a, c) in ang.transitions}
     per_room = {r: [n for n, v in room_of.items() if v == r] for r in visited}
@@ -258,29 +270,227 @@ def ang_checks(plan, b, ang, tour, name: str, quiet: bool = False) -> dict:
     same = [r for r in visited if sum(plan.categories[q] == plan.categories[r] for q in visited) > 1]
     own = {r: [n for n in per_room[r] if ang.place(n).label == plan.categories[r]] for r in same}
     split_ok = all(len(own[r]) >= 1 for r in same) and not any(n in spans for r in same for n in own[r])
-    res = {
-        f"{name}_places": len(ang.places), f"{name}_ang_edges": len({frozenset(k) for k in ang.transitions}),
-        f"{name}_edges_between_non_adjacent_rooms": len(bad), f"{name}_doors_crossed": len(crossed),
-        f"{name}_doors_crossed_with_an_edge": len(crossed & linked), f"{name}_places_spanning_two_rooms": len(spans),
-        f"{name}_rooms_found": sum(1 for r in visited if per_room[r]), f"{name}_rooms_visited": len(visited),
-        f"{name}_rooms_split_into_several_places": sum(1 for r in visited if len(per_room[r]) > 1),
-        f"{name}_places_with_a_wrong_label": len(wrong_label), f"{name}_same_label_rooms_split_correctly": bool(split_ok),
-        f"{name}_mean_place_purity": round(float(np.mean(list(purity.values()))), 3),
-    }
-    res["failing"] = [k for k, bad_ in (
-        ("edges_between_non_adjacent_rooms", len(bad) > 0), ("doors_crossed_without_an_edge", len(crossed - linked) > 0),
-        ("places_spanning_two_rooms", len(spans) > 0), ("rooms_not_found", res[name + "_rooms_found"] < len(visited)),
-        ("rooms_split_into_several_places", res[name + "_rooms_split_into_several_places"] > 0),
-        ("places_with_a_wrong_label", len(wrong_label) > 0), ("same_label_rooms_not_split", not split_ok)) if bad_]
-    res = {k[len(name) + 1:] if k.startswith(name + "_") else k: v for k, v in res.items()}
-    if quiet:
-        return res
-    print(f"ANG check {name}: {len(bad)} of {res['ang_edges']} edges join rooms that are not physically adjacent {bad if bad else ''}")
-    print(f"ANG check {name}: {len(crossed & linked)}/{len(crossed)} doors the robot crossed have an edge")
-    print(f"ANG check {name}: {res['rooms_found']}/{len(visited)} visited rooms found; {len(spans)} places span two rooms {spans if spans else ''}; "
-          f"{res['rooms_split_into_several_places']} rooms split into several places; {len(wrong_label)} places with a wrong label {wrong_label if wrong_label else ''}")
-    print(f"ANG check {name}: same-label rooms {sorted(plan.categories[r] + str(r) for r in same)} each their own place: {split_ok}")
-    return res
+    fails = dict(zip(CHECKS, (len(bad) > 0, len(crossed - linked) > 0, len(spans) > 0, any(not per_room[r] for r in visited),
+                              any(len(per_room[r]) > 1 for r in visited), len(wrong_label) > 0, not split_ok)))
+    return {"places": len(ang.places), "rooms_visited": len(visited), "rooms_found": sum(1 for r in visited if per_room[r]),
+            "failing": [k for k, v in fails.items() if v]}
+
+
+def ang_suite(plan_set, seeds, configs, out):
+    """Section 3: failing checks per configuration, plan and seed; returns the Freiburg52 seed-0 default graph for 4-5."""
+    per = {c: {} for c in configs}
+    kept = None
+    for name, plan in plan_set.items():
+        t0 = time.perf_counter()
+        model = plan_model(plan)
+        for seed in seeds:
+            tour, recs = recognised_tour(plan, model, seed)
+            acc = 100 * float(np.mean([r.label == plan.categories[int(q)] for r, q in zip(recs, tour.rooms)]))
+            row = []
+            for c, params in configs.items():
+                b, ang = build(model, tour, recs, params)
+                res = ang_checks(plan, b, ang, tour)
+                per[c][f"{name}/{seed}"] = res["failing"]
+                row.append(f"{c.replace('default_without_', '-')}={len(res['failing'])}")
+                if c == "default" and name == "Freiburg52_scan" and seed == 0:
+                    kept = (plan, model, tour, recs, b, ang)
+            out[f"frame_accuracy/{name}/{seed}"] = round(acc, 2)
+            print(f"{name} seed {seed}: {len(tour)} frames, {len(set(tour.rooms.tolist()))} rooms, frame accuracy {acc:.1f} %; failing checks " + " ".join(row))
+        print(f"  ({time.perf_counter() - t0:.0f} s)")
+    summary = {}
+    for c in configs:
+        for group, names in (("development", DEVELOPMENT_PLANS), ("held_out", tuple(n for n in plan_set if n not in DEVELOPMENT_PLANS))):
+            runs = [v for k, v in per[c].items() if k.split("/")[0] in names]
+            summary[f"{c}/{group}"] = {"runs": len(runs), "failing": sum(len(v) for v in runs),
+                                       "per_check": {k: sum(k in v for v in runs) for k in CHECKS}}
+    out["ang_checks"] = summary
+    out["ang_checks_per_run"] = {c: {k: len(v) for k, v in per[c].items()} for c in configs}
+    worse = [(c, k) for k in per["default"] for c in ("paper_only",) if len(per["default"][k]) > len(per[c][k])]
+    out["default_worse_than_paper_runs"] = [k for _, k in worse]
+    checks_worse = [k for k in CHECKS if sum(k in v for v in per["default"].values()) > sum(k in v for v in per["paper_only"].values())]
+    out["default_worse_than_paper_checks"] = checks_worse
+    runs = len(per["default"])
+    for c in configs:
+        d, h = summary[f"{c}/development"], summary[f"{c}/held_out"]
+        print(f"ANG checks {c:40s} development {d['failing']:3d} failing of {d['runs'] * len(CHECKS)}, held out {h['failing']:3d} of {h['runs'] * len(CHECKS)}")
+    print(f"default worse than paper-only on {len(worse)} of {runs} runs; checks where the default fails more often: {checks_worse or 'none'}")
+    return kept
+
+
+# ------------------------------------------------------------------------ 4-5. speed, localisation
+
+
+def speed(kept, out):
+    plan, model, tour, recs, b, ang = kept
+    big = SceneRenderer(plan, (640, 480), seed=4)
+    frames = [big.render(tour.poses[i], tour.rooms[i], i) for i in range(0, 400, 10)]
+    fast = PlaceModel(model.vocabulary, model.classifier, SiftExtractor(), model.method)
+    full_model = PlaceModel(model.vocabulary, model.classifier, SiftExtractor(max_side=0), model.method)
+    t0 = time.perf_counter()
+    for f in frames:
+        fast.recognise(f)
+    fps = len(frames) / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for f in frames[:15]:
+        full_model.recognise(f)
+    fps_full = 15 / (time.perf_counter() - t0)
+    out.update(recognition_fps_640x480=round(fps, 1), recognition_fps_640x480_full_res_sift=round(fps_full, 1))
+    print(f"place recognition on 640x480: {fps:.1f} frames/s; baseline SIFT at full resolution {fps_full:.1f} frames/s")
+    Hs, Ms = np.stack([r.histogram for r in recs]), np.stack([r.margins for r in recs])
+    long = plan_tour(plan, step=0.04, seed=0)  # the whole building: 10,000 frames and more
+    nearest = np.clip(np.round(np.arange(len(long)) * 0.04 / 0.2).astype(int), 0, len(Hs) - 1)
+    rng = np.random.default_rng(0)
+    n_long = min(len(long), 10_000)
+    H_long = np.abs(Hs[nearest] + rng.normal(0, 0.003, (len(long), Hs.shape[1])))[:n_long]
+    t0 = time.perf_counter()
+    bl = PlaceGraphBuilder(model.classes, PlaceGraphParams())
+    bl.add_many(long.poses[:n_long], H_long, Ms[nearest][:n_long])
+    bl.flush()
+    bl.ang()
+    t_build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    tm = TopologicalMap(1.0)
+    for x, y, _ in long.poses[:n_long]:
+        tm.update(x, y, "x")
+    t_tm = time.perf_counter() - t0
+    out.update(ang_frames=n_long, ang_build_seconds=round(t_build, 3), tm_only_seconds=round(t_tm, 3))
+    print(f"ANG build for {n_long} frames: {t_build:.2f} s; baseline TM alone {t_tm:.3f} s")
+    names = [p.name for p in ang.places]
+    pairs = [(a, c) for a in names for c in names if a != c]
+    t0 = time.perf_counter()
+    found = 0
+    for a, c in pairs:
+        try:
+            ang.route(a, c)
+            found += 1
+        except Exception:
+            pass
+    t_route = (time.perf_counter() - t0) / len(pairs)
+    t0 = time.perf_counter()
+    for a, c in pairs:
+        try:
+            nx.dijkstra_path(ang.nav, a, c, weight="weight")
+        except nx.NetworkXNoPath:
+            pass
+    t_dij = (time.perf_counter() - t0) / len(pairs)
+    out.update(route_ms=round(1000 * t_route, 3), route_dijkstra_only_ms=round(1000 * t_dij, 3), routes_found=found, route_pairs=len(pairs))
+    print(f"route query on the ANG: {1000 * t_route:.2f} ms (goal <= 5 ms) over {len(pairs)} pairs ({found} connected); baseline place-level Dijkstra alone {1000 * t_dij:.3f} ms")
+
+
+def localisation(kept, out):
+    """Summed vs mean L2 over the same-label places, on new frames of the seed-0 tour."""
+    plan, model, tour, _, b, ang = kept
+    room_of = {p.name: int(np.bincount([plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]).argmax()) for p in ang.places}
+    probe = SceneRenderer(plan, ANG_SIZE, seed=9)
+    hits = {"sum": 0, "mean": 0}
+    n = smallest = ambiguous = 0
+    for i in range(0, len(tour), 8):
+        rec = model.recognise(probe.render(tour.poses[i], tour.rooms[i], 10_000 + i))
+        n += 1
+        cands = [p for p in ang.places if p.label == rec.label]
+        for agg in hits:
+            try:
+                pick = ang.localise(rec.histogram, rec.margins, model.classes, agg)
+            except Exception:
+                continue
+            hits[agg] += room_of[pick.name] == int(tour.rooms[i])
+            if agg == "sum" and len(cands) > 1:
+                ambiguous += 1
+                smallest += pick.name == min(cands, key=lambda p: len(p.vertices)).name
+    out.update(localisation_accuracy_sum=round(100 * hits["sum"] / n, 2), localisation_accuracy_mean=round(100 * hits["mean"] / n, 2),
+               localisation_frames=n, localisation_frames_several_candidates=ambiguous,
+               localisation_sum_picks_smallest=round(100 * smallest / max(ambiguous, 1), 2))
+    print(f"localisation (right room) over {n} new frames: summed L2 (paper) {out['localisation_accuracy_sum']:.1f} %, "
+          f"mean L2 {out['localisation_accuracy_mean']:.1f} %; with several same-label places ({ambiguous} frames) the summed "
+          f"rule picks the place with the fewest vertices {out['localisation_sum_picks_smallest']:.0f} % of the time")
+
+
+# ------------------------------------------------------------------------ docs
+
+
+def markdown(out: dict) -> str:
+    """The generated section of docs/places.md, from the benchmark's JSON alone."""
+    a = out["ang_checks"]
+    rows = [
+        "| figure | value | baseline / paper |",
+        "| --- | --- | --- |",
+        f"| place classification, leak-free 10-fold CV (Freiburg52_scan, {out['cv_frames']} frames, {out['cv_segments']} segments) "
+        f"| {out['cv_accuracy']:.2f} % +- {out['cv_std']:.2f} | paper 001 on COLD 96.62 % +- 3.02; old protocol (shuffled frames, vocabulary on all, C = 100) {out['cv_accuracy_shuffled_baseline']:.2f} % |",
+        f"| cross-building (train Freiburg52_scan, test office_a, {out['cross_building_frames']} frames) | {out['cross_building_accuracy']:.2f} % "
+        f"| a new tour of the same building {out['new_tour_same_building_accuracy']:.2f} % |",
+        f"| recognition, 640x480 | {out['recognition_fps_640x480']} frames/s | SIFT at full resolution {out['recognition_fps_640x480_full_res_sift']} |",
+        f"| ANG build, {out['ang_frames']} frames | {out['ang_build_seconds']} s | TM alone {out['tm_only_seconds']} s |",
+        f"| route query on the ANG | {out['route_ms']} ms | place-level Dijkstra alone {out['route_dijkstra_only_ms']} ms |",
+        f"| localisation, right room | summed L2 (paper) {out['localisation_accuracy_sum']:.1f} % | mean L2 {out['localisation_accuracy_mean']:.1f} % |",
+    ]
+    checks = ["", "Failing ANG checks, summed over plans and seeds (development plans: "
+              f"{', '.join(DEVELOPMENT_PLANS)}; held out: the other {out['plans'] - len(DEVELOPMENT_PLANS)}):", "",
+              "| configuration | development | held out | " + " | ".join(c.replace("_", " ") for c in CHECKS) + " |",
+              "| --- | --- | --- |" + " --- |" * len(CHECKS)]
+    for key in sorted({k.rsplit("/", 1)[0] for k in a}, key=lambda c: (c != "paper_only", c != "default", c)):
+        d, h = a[f"{key}/development"], a[f"{key}/held_out"]
+        per = [d["per_check"][c] + h["per_check"][c] for c in CHECKS]
+        checks.append(f"| {key} | {d['failing']} of {d['runs'] * len(CHECKS)} | {h['failing']} of {h['runs'] * len(CHECKS)} | " + " | ".join(map(str, per)) + " |")
+    worse = out["default_worse_than_paper_checks"]
+    checks += ["", f"Runs: {out['plans']} plans x seeds {out['seeds']}. The default fails more runs than paper-only on "
+               f"{len(out['default_worse_than_paper_runs'])} of {a['default/development']['runs'] + a['default/held_out']['runs']} runs"
+               + (f" ({', '.join(out['default_worse_than_paper_runs'])})" if out["default_worse_than_paper_runs"] else "")
+               + f"; checks the default fails more often than paper-only: {', '.join(worse) if worse else 'none'}. "
+               f"The C, gamma chosen per fold: {out['cv_chosen_C_gamma']}. With several same-label places the summed-L2 rule "
+               f"picked the place with the fewest vertices {out['localisation_sum_picks_smallest']:.0f} % of the time "
+               f"({out['localisation_frames_several_candidates']} of {out['localisation_frames']} frames)."]
+    return "\n".join(rows + checks) + "\n"
+
+
+def write_docs(out: dict) -> None:
+    """Write the JSON, and docs/places.md's generated section from the JSON as written."""
+    FIGURES.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    out = json.loads(FIGURES.read_text())
+    text = DOCS.read_text()
+    begin, end = "<!-- bench:places:begin (generated by bench/places.py --write-docs; do not edit) -->", "<!-- bench:places:end -->"
+    if begin not in text or end not in text:
+        raise SystemExit(f"{DOCS}: the markers {begin!r} and {end!r} are missing")
+    head, rest = text.split(begin, 1)
+    DOCS.write_text(head + begin + "\n" + markdown(out) + end + rest.split(end, 1)[1])
+    print(f"wrote {FIGURES} and the generated section of {DOCS}")
+
+
+def _timing_free(out: dict) -> dict:
+    """The figures that must repeat exactly (timings left out)."""
+    timed = re.compile(r"(fps|seconds|_ms$)")
+    return {k: v for k, v in out.items() if not timed.search(k)}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write-docs", action="store_true", help="write docs/places_figures.json and docs/places.md's generated section")
+    ap.add_argument("--docs-only", action="store_true", help="only rewrite docs/places.md's section from docs/places_figures.json")
+    ap.add_argument("--quick", action="store_true", help="two plans, one seed, no classification CV (a smoke test)")
+    ap.add_argument("--rules", default="", help="also report paper + these extra rules (comma separated; " + ", ".join(EXTRA_RULES) + ")")
+    args = ap.parse_args(argv)
+    extra = [r for r in args.rules.split(",") if r]
+    unknown = [r for r in extra if r not in EXTRA_RULES]
+    if unknown:
+        raise SystemExit(f"unknown rules {unknown}; known: {', '.join(EXTRA_RULES)}")
+    if args.docs_only:
+        write_docs(json.loads(FIGURES.read_text()))
+        return
+    t_all = time.perf_counter()
+    plan_set = plans(list(DEVELOPMENT_PLANS) if args.quick else None)
+    seeds = SEEDS[:1] if args.quick else SEEDS
+    out: dict = {"synthetic": True, "plans": len(plan_set), "seeds": list(seeds), "development_plans": list(DEVELOPMENT_PLANS),
+                 "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "cv_frame_size": "x".join(map(str, CV_SIZE)),
+                 "ang_frame_size": "x".join(map(str, ANG_SIZE))}
+    print(f"{len(plan_set)} floor plans (SYNTHETIC frames): {', '.join(f'{n} ({len(p.room_ids)} rooms)' for n, p in plan_set.items())}")
+    if not args.quick:
+        classification(plan_set["Freiburg52_scan"], plan_set["office_a"], out)
+    kept = ang_suite(plan_set, seeds, configurations(extra), out)
+    speed(kept, out)
+    localisation(kept, out)
+    out["bench_seconds"] = round(time.perf_counter() - t_all, 1)
+    print(json.dumps(out))
+    if args.write_docs and not args.quick:
+        write_docs(out)
 
 
 if __name__ == "__main__":

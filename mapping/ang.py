@@ -8,6 +8,7 @@ from the TAM.  Go-to plans and localisation are in :mod:`mapping.placeroutes`.
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import networkx as nx
@@ -18,7 +19,7 @@ from mapping.placetypes import LstmVertex, Place, PlaceGraphParams, Route, place
 from mapping.spanning import components, mst_edges
 from perception.places import PlaceError
 
-__all__ = ["AugmentedNavigationGraph"]
+__all__ = ["AugmentedNavigationGraph", "mst_partition"]
 
 
 class AugmentedNavigationGraph:
@@ -99,12 +100,12 @@ class AugmentedNavigationGraph:
         parts: list[tuple[str, list[int]]] = []
         for lab, idx in groups.items():
             ii = np.asarray(idx)
-            a, b, w = mst_edges(xy[ii])
-            t_ed[lab] = _outlier_fence(w, params.fence_k, params.min_split)
-            keep = w <= t_ed[lab]
-            # Same place: close in the group's MST, or the robot went from one to the other within the label.
+            cut, t_ed[lab] = mst_partition(xy[ii], params.fence_k, params.min_split)
+            # Same place: one part of the repeated MST cut, or the robot went from one to the other within the label.
+            pa = np.concatenate([np.asarray(c[:-1], np.int64) for c in cut]) if cut else np.zeros(0, np.int64)
+            pb = np.concatenate([np.asarray(c[1:], np.int64) for c in cut]) if cut else np.zeros(0, np.int64)
             ta, tb = np.nonzero(np.triu(links[np.ix_(ii, ii)], 1))
-            for comp in components(len(ii), np.concatenate([a[keep], ta]), np.concatenate([b[keep], tb])):
+            for comp in components(len(ii), np.concatenate([pa, ta]), np.concatenate([pb, tb])):
                 parts.append((lab, sorted(int(ii[k]) for k in comp)))
         if associations is not None and odometer is not None and params.burst_travel > 0:
             parts = _merge_bursts(parts, xy, np.asarray(associations, np.int64), np.asarray(odometer, float), params.burst_travel)
@@ -117,7 +118,7 @@ class AugmentedNavigationGraph:
                 assoc_a = np.where(same, assoc_a, -1)
             seen_at = (assoc_a, fxy)
         parts = _absorb(parts, xy, tam, params.absorb_reach, seen_at)
-        labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal else parts
+        labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal and params.interpose else parts
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
@@ -182,13 +183,41 @@ class AugmentedNavigationGraph:
 # ---------------------------------------------------------------------- partitioning rules
 
 
+def mst_partition(xy: np.ndarray, k: float, floor: float = 0.0) -> tuple[list[list[int]], float]:
+    """Paper 001's split of one label group: cut the MST at T_ed, repeated on each part.
+
+    Each part's MST edges longer than its own T_ed (:func:`_outlier_fence`) are cut;
+    the parts this leaves are examined the same way, until no part has an edge longer
+    than its T_ed (a part of fewer than five vertices has no distribution of its own and
+    stays whole).  Returns the parts (lists of indices into ``xy``, ascending) and the
+    T_ed of the whole group.
+    """
+    n = len(xy)
+    _, _, w0 = mst_edges(xy)
+    top = _outlier_fence(w0, k, floor)
+    todo, done = [list(range(n))], []
+    while todo:
+        part = todo.pop()
+        a, b, w = mst_edges(xy[part])
+        # A part the cut made, with too few edges to have outliers, is not cut again.
+        fence = top if len(part) == n else (_outlier_fence(w, k, floor) if len(w) >= 4 else math.inf)
+        keep = w <= fence
+        if keep.all():
+            done.append(part)
+            continue
+        for comp in components(len(part), a[keep], b[keep]):
+            todo.append([part[c] for c in comp])
+    return sorted(sorted(p) for p in done), top
+
+
 def _outlier_fence(lengths: np.ndarray, k: float, floor: float) -> float:
     """T_ed: the upper outlier fence Q3 + k IQR of the MST edge lengths, at least ``floor``.
 
-    Fewer than four lengths make no distribution to find outliers in: then ``floor``.
+    Fewer than four lengths make no distribution to find outliers in: then ``floor``,
+    or no cut (infinity) when there is no floor (the paper).
     """
     if len(lengths) < 4:
-        return float(floor)
+        return float(floor) if floor > 0 else math.inf
     q1, q3 = np.percentile(lengths, [25, 75])
     return float(max(q3 + k * (q3 - q1), floor))
 

@@ -23,6 +23,27 @@ Here:
    high, so each cell's area is between ``x_min * y_min`` and ``2x_min * 2y_min``.
 
 The grid spans the known part of the map (pixels not unknown).
+
+**The floor is a deliberate choice, and it often decides.** Measured (Hough lines as in
+step 2, gaps after merging; ``extract_grid(m)`` against ``extract_grid(m, min_cell=res,
+max_cell=inf)``, i.e. the paper's rule with no clamp):
+
+==========================  ================  ===================  ===================
+map                         smallest gap x/y  x_min/y_min (cells)  unclamped (cells)
+==========================  ================  ===================  ===================
+office example              0.60 / 0.33 m     0.65 / 0.50 (693)    0.65 / 0.35 (1023)
+home example                0.63 / 0.38 m     0.65 / 0.50 (210)    0.65 / 0.40 (285)
+shared nav2_depot           1.03 / 0.47 m     1.05 / 0.50 (725)    1.05 / 0.50 (725)
+shared willow-2010-02-18    0.34 / 0.30 m     0.50 / 0.50 (10976)  0.40 / 0.30 (25344)
+==========================  ================  ===================  ===================
+
+So x_min comes from the lines on three of the four maps and y_min from the floor on all
+four: the smallest gaps under 0.5 m are a wall's two faces farther apart than
+``merge_tol``, a door frame beside its wall, or a shelf edge: no room is that narrow.
+Without the floor the cell map has 1.4 to 2.3 times the cells (the cell facts and the
+room map builder's work grow with them) and cells narrower than the robot; with it, the
+cells between ``x_min * y_min`` and ``2x_min * 2y_min`` still hold, with the floor as the
+minimum where the map's lines are closer than a robot.
 """
 
 from __future__ import annotations

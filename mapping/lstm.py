@@ -191,11 +191,13 @@ class PlaceGraphBuilder:
         new_vertex = not known and endorsed
         if new_vertex:
             v = self._append_vertex(x, y, h, label, t)
+        elif n and not p.assoc_gate:
+            v = int(np.argmin(d2))  # the paper: the vertex of least histogram distance
         elif n:
             v = self._associate(x, y, d2, label)
         else:
             v = -1
-        if v < 0 and self._previous is not None and self._previous >= 0:
+        if v < 0 and p.assoc_gate and self._previous is not None and self._previous >= 0:
             # No vertex of the voted label near: the robot is still where it last was, if that
             # vertex is still near; otherwise it has left every vertex behind and the chain breaks.
             px, py = self._xy[self._previous]
@@ -203,7 +205,7 @@ class PlaceGraphBuilder:
                 v = self._previous
         odo = 0.0 if self._last_xy is None else self.odometer[-1] + math.hypot(x - self._last_xy[0], y - self._last_xy[1])
         last = self._last_vertex  # the vertex of the last frame that had one (across frames with none)
-        if last is not None and v >= 0 and odo - self._last_vertex_odo <= p.assoc_radius + p.t_delta:
+        if last is not None and v >= 0 and (not p.assoc_gate or odo - self._last_vertex_odo <= p.assoc_radius + p.t_delta):
             # A transition joins the vertex the robot was last at and the one it is at now, when it
             # drove little in between: a jump in the trajectory (or a long stretch at no vertex)
             # starts the chain again.
@@ -276,7 +278,8 @@ class PlaceGraphBuilder:
             format=np.asarray(_STATE_FORMAT),
             classes=np.asarray(self.classes, dtype=str),
             params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal),
-                               self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min]),
+                               self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min,
+                               float(self.params.assoc_gate), float(self.params.interpose), float(self.params.paper_only)]),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
             lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
@@ -317,7 +320,9 @@ class PlaceGraphBuilder:
                 novelty = values[9] if len(values) > 9 else None
                 claim = values[10] if len(values) > 10 else PlaceGraphParams.claim_margin
                 interpose = values[11] if len(values) > 11 else None
-                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal, novelty, claim, interpose))
+                gate, interposition, paper = (bool(v) for v in values[12:15]) if len(values) > 14 else (True, True, False)
+                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal, novelty, claim, interpose,
+                                                  gate, interposition, paper))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))

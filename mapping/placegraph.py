@@ -48,14 +48,19 @@ dropped.  :meth:`AugmentedNavigationGraph.route` plans a go-to (Dijkstra on
 1/e_ij, then the path through the MST of the chosen places' LSTM vertices);
 :meth:`AugmentedNavigationGraph.localise` finds the place of a frame (its SVM
 label, then the same-label place of least summed L2 distance).
+
+Every rule above that paper 001 does not have is named in
+:data:`mapping.placetypes.EXTRA_RULES`; ``PlaceGraphParams(paper_only=True)`` turns them
+all off (the paper's T_ed: the outlier fence alone, the cut repeated on each part).
 """
 
 from mapping.ang import AugmentedNavigationGraph
 from mapping.lstm import PlaceGraphBuilder, TopologicalMap
-from mapping.placetypes import LstmVertex, Place, PlaceGraphParams, Route, place_phrase
+from mapping.placetypes import EXTRA_RULES, LstmVertex, Place, PlaceGraphParams, Route, place_phrase
 
 __all__ = [
     "PlaceGraphParams",
+    "EXTRA_RULES",
     "TopologicalMap",
     "LstmVertex",
     "Place",

@@ -45,8 +45,7 @@ def route(ang: PlaceGraph, a: Place, b: Place, from_xy: Sequence[float] | None =
         PlaceError: an unknown place, or no known connection between them.
     """
     try:
-        seq = nx.dijkstra_path(ang.nav, a.name, b.name, weight="weight")
-        cost = nx.dijkstra_path_length(ang.nav, a.name, b.name, weight="weight")
+        cost, seq = nx.single_source_dijkstra(ang.nav, a.name, b.name, weight="weight")
     except nx.NetworkXNoPath:
         raise PlaceError(f"no known way from {a.name} to {b.name}: the robot has not yet seen them connected") from None
     idx = np.asarray(sorted(v for name in seq for v in ang.place(name).vertices))

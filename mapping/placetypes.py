@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from perception.places import PlaceError
 
-__all__ = ["PlaceGraphParams", "LstmVertex", "Place", "Route", "place_phrase"]
+__all__ = ["PlaceGraphParams", "EXTRA_RULES", "LstmVertex", "Place", "Route", "place_phrase"]
 
 
 @dataclass(frozen=True)
@@ -31,8 +31,13 @@ class PlaceGraphParams:
             is still that near the vertex of the previous frame, of the same
             label; otherwise (entering another label, or having left that
             vertex behind) only within ``t_delta``.
-        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed (per label group).
-        min_split: T_ed is never below this (metres): vertices of one label
+        fence_k: k in the outlier fence Q3 + k IQR that sets T_ed (Tukey's outliers of
+            the MST edge lengths, per label group; paper 001: "the outliers determine the
+            value of the threshold").  The cut repeats on each part, with that part's
+            own T_ed, until no edge is longer (the paper's "repeats until no in-between
+            edge is greater than the threshold"); fewer than four edges make no
+            distribution and are not cut.
+        min_split: T_ed is never below this (metres; 0: no floor, the paper): vertices of one label
             closer than it are in one place unless another place lies between
             them and the robot never went from one to the other within the label.
         absorb_reach: a place all of whose vertices lie within this distance
@@ -60,6 +65,20 @@ class PlaceGraphParams:
         interpose_min: the interposition split cuts only MST edges longer than
             this (default ``t_delta``): the topological map does not resolve
             anything lying between two vertices closer than its spacing.
+        assoc_gate: gate the association of a frame with an LSTM vertex by
+            distance and label (``assoc_radius``/``t_delta``, the voted label),
+            fall back on the previous vertex, and count a TAM transition only
+            when the robot drove at most ``assoc_radius + t_delta`` since its
+            last vertex.  False is the paper's: every frame is associated with
+            the vertex of least histogram distance, and each pair of
+            successive frames counts one transition.
+        interpose: the interposition split (needs ``temporal``): a place whose
+            two sides the robot only ever went between through another place,
+            which lies between them, is split.
+        paper_only: run exactly paper 001's rules: every extra rule off
+            (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
+            lengths with no floor, the cut repeated on each part until no edge
+            is longer than its part's T_ed.  The fields given are overridden.
     """
 
     t_delta: float = 1.0
@@ -74,11 +93,20 @@ class PlaceGraphParams:
     novelty_reach: float | None = None
     claim_margin: float | None = 0.0
     interpose_min: float | None = None
+    assoc_gate: bool = True
+    interpose: bool = True
+    paper_only: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("t_delta", "t_lstm", "assoc_radius", "min_split"):
+        if self.paper_only:
+            for values in EXTRA_RULES.values():
+                for name, off in values.items():
+                    object.__setattr__(self, name, off)
+        for name in ("t_delta", "t_lstm", "assoc_radius"):
             if not getattr(self, name) > 0:
                 raise PlaceError(f"place graph: {name} must be > 0, got {getattr(self, name)}")
+        if not self.min_split >= 0:
+            raise PlaceError(f"place graph: min_split must be >= 0 (0: no floor on T_ed), got {self.min_split}")
         if self.window < 1 or self.window % 2 == 0:
             raise PlaceError(f"place graph: the vote window w must be an odd number >= 1, got {self.window}")
         if self.fence_k < 0:
@@ -99,6 +127,37 @@ class PlaceGraphParams:
             raise PlaceError(f"place graph: interpose_min must be >= 0, got {self.interpose_min}")
         if self.claim_margin is not None and math.isnan(self.claim_margin):
             object.__setattr__(self, "claim_margin", None)
+
+
+    @property
+    def extras_on(self) -> tuple[str, ...]:
+        """The names of the :data:`EXTRA_RULES` this setting keeps on (none when ``paper_only``)."""
+        return tuple(rule for rule, values in EXTRA_RULES.items() if any(getattr(self, k) != v for k, v in values.items()))
+
+
+EXTRA_RULES: dict[str, dict[str, object]] = {
+    "temporal_links": {"temporal": False},
+    "burst_merging": {"burst_travel": 0.0},
+    "absorption": {"absorb_reach": 0.0},
+    "interposition_split": {"interpose": False},
+    "ted_floor": {"min_split": 0.0},
+    "local_novelty": {"novelty_reach": math.inf},
+    "gated_association": {"assoc_gate": False},
+    "own_margin": {"claim_margin": None},
+}
+"""The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
+
+``temporal_links``: same-label vertices the robot went between within the label stay one
+place however far apart (also needed by ``interposition_split``); ``burst_merging``: a
+place crossed once in passing in under ``burst_travel`` metres joins its neighbours;
+``absorption``: a place within ``absorb_reach`` of a linked place joins it;
+``interposition_split``: a place whose parts are joined only through another place is
+split; ``ted_floor``: T_ed never below ``min_split``; ``local_novelty``: criterion (1)
+looks only at vertices within ``novelty_reach``; ``gated_association``: see
+``assoc_gate``; ``own_margin``: criterion (2) also needs the frame's own margin above
+``claim_margin``.  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off (the benchmark's
+ablation)."""
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,19 @@ inside a saturated green halo.  The detector keeps the pixels where
    the floor and at most ``max_range`` (3.00 m) from the camera;
 
 groups them into connected components, and returns the best one (or none,
-with the reason).  Only the pixels that pass the colour test are looked at
+with the reason).
+
+**A deliberate departure from the paper's thresholds.** With a background model, step 1
+uses a wider band (``laser_hue`` 0-95, ``S < laser_s_max`` = 175, ``V > v_min``) and keeps a
+pixel outside the paper's band only when it gained green light over the background
+(:meth:`BackgroundModel.gained_green`): a dot's clipped white core has H = 0, and a
+surface's colour shifts the dot's hue and saturation. Without a background model the
+paper's band alone is used. Measured by ``bench/perception.py`` (16 scenes, 512 frames,
+300 with the dot; the same frames both ways): precision 1.0000 and recall 0.9967 as
+implemented, against precision 1.0000 and recall 0.8200 with the band shrunk to the
+paper's thresholds (``DotConfig(laser_hue=(41, 69), laser_s_max=120)``, the benchmark's
+baseline): the wider band finds 53 more dots of 300 and adds no false positive, because
+the background and green-gain tests reject what the band lets in.  Only the pixels that pass the colour test are looked at
 after the first step, so a frame costs about one ``cvtColor`` + ``inRange``.
 
 Examples:

@@ -23,6 +23,24 @@ condition moves it.  The grammar set of the robot's state follows the marked
 places: categorization in ``CTagging*``, confirmation in ``CConfirm*`` and
 ``CHelp``, motion commands otherwise.
 
+The Petri Net Plans of paper 000 (Ziparo et al.'s PNP) have three more kinds of
+element, read from the PNML too (:meth:`PlanRun.finish`, :meth:`PlanRun.interrupt`):
+
+* **actions with start, exec and end**: the place ``GoToPlace.exec`` is the action
+  executing; the transition ``GoToPlace.end`` ends it (it is a ``Done`` that only that
+  action's places may take), ``GoToPlace.fail`` is its ``Failed``, and
+  ``GoToPlace.start`` starts it: the executor fires a start transition by itself as
+  soon as its input places hold their tokens;
+* **sensing actions** (``LookForPerson``): their outcome, + or -, picks the branch: the
+  transitions out of the place are ``[PersonSeen]`` (the + outcome) and
+  ``[!PersonSeen]`` (the -), and the one of the sensed outcome fires;
+* **interrupts**: a transition out of an executing action's place named by an
+  interrupt condition (``PersonLost`` while following, ``NewCommand`` while driving)
+  preempts the action when the event happens, and its output places are the recovery.
+
+PNML is read with defusedxml: a DOCTYPE, an entity or an external reference is refused
+in any encoding (a UTF-16 file's ``<!ENTITY`` is not visible to a byte search).
+
 Examples:
     >>> net = default_plan()
     >>> run = PlanRun(net)
@@ -32,6 +50,10 @@ Examples:
     ('Done', ['Wait'])
     >>> run.fire(Condition.FOLLOW_ME) is not None, run.context().value
     (True, 'motion')
+    >>> [p.name for p in run.marked()], run.interrupt(Condition.PERSON_LOST).name
+    (['FollowPerson.exec'], 'PersonLost')
+    >>> run.finish(run.marked()[0], False).name, [p.name for p in run.marked()]
+    ('[!PersonSeen]', ['Say.lost'])
 """
 
 from __future__ import annotations
@@ -39,6 +61,9 @@ from __future__ import annotations
 import enum
 import re
 import xml.etree.ElementTree as ET
+
+import defusedxml.ElementTree as SafeET
+from defusedxml import DefusedXmlException
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -93,6 +118,20 @@ class Condition(enum.Enum):
     NO = "No"  #: the user refused (or moved on to another command)
     DONE = "Done"  #: the action of the place ended well
     FAILED = "Failed"  #: the action of the place could not be carried out
+    START = "Start"  #: ``Action.start``: fired by the executor itself when enabled
+    PERSON_SEEN = "PersonSeen"  #: sensed: the person is in front of the robot (``[PersonSeen]`` / ``[!PersonSeen]``)
+    PERSON_LOST = "PersonLost"  #: interrupt: the person was lost while following
+    NEW_COMMAND = "NewCommand"  #: interrupt: a new command arrived while an action was executing
+
+    @property
+    def sensing(self) -> bool:
+        """Whether the robot senses this condition (its outcome picks a branch)."""
+        return self in _SENSING
+
+    @property
+    def interrupt(self) -> bool:
+        """Whether this condition preempts an executing action."""
+        return self in (Condition.PERSON_LOST, Condition.NEW_COMMAND)
 
 
 class Action(enum.Enum):
@@ -108,11 +147,17 @@ class Action(enum.Enum):
     ADD_OBJECT = "AddObject"  #: add the confirmed instance signature to the KB and cell map (ends)
     SAY = "Say"  #: speak the reply that came with the condition (ends)
     WAIT = "Wait"  #: stand still and wait for a command (waits)
+    LOOK_FOR_PERSON = "LookForPerson"  #: sensing: turn around looking for the person (ends with + or -)
 
     @property
     def ends(self) -> bool:
         """Whether the action finishes by itself (and then reports Done or Failed)."""
         return self not in (Action.FOLLOW_PERSON, Action.WAIT)
+
+    @property
+    def senses(self) -> Condition | None:
+        """The condition a sensing action senses, else None."""
+        return Condition.PERSON_SEEN if self is Action.LOOK_FOR_PERSON else None
 
 
 class State(enum.Enum):
@@ -138,8 +183,10 @@ class State(enum.Enum):
         return Context.MOTION
 
 
+_SENSING = frozenset({Condition.PERSON_SEEN})
 _ACTIONS = {a.value: a for a in Action}
-_CONDITIONS = {c.value: c for c in Condition}
+_CONDITIONS = {c.value: c for c in Condition if c is not Condition.START}
+_PHASES = {"start": Condition.START, "end": Condition.DONE, "fail": Condition.FAILED}
 _STATE_RE = re.compile(r"^(CWelcome|CTagging|CConfirm|CHelp|CStopped)(\d*)$")
 _PLACE_RE = re.compile(r"^(?P<base>[A-Za-z][A-Za-z0-9_]*)(?:\.(?P<tag>[A-Za-z0-9_]+))?$")
 
@@ -174,11 +221,20 @@ class Place:
 
 @dataclass(frozen=True)
 class Transition:
-    """A transition, named by its condition."""
+    """A transition, named by its condition.
+
+    Attributes:
+        outcome: for a sensing condition, True for ``[C]`` (the + branch), False for
+            ``[!C]`` (the -); None otherwise.
+        action: for ``A.start``, ``A.end`` and ``A.fail``, the action A (it may only
+            leave places of A, or lead into them for a start).
+    """
 
     id: str
     name: str
     condition: Condition
+    outcome: bool | None = None
+    action: Action | None = None
 
 
 @dataclass(frozen=True)
@@ -277,14 +333,25 @@ def _place(pid: str, name: str, initial: int, where: str) -> Place:
     raise BehaviourError(f"{where}: unknown action or state {base!r} in place {name!r} (known: {known})")
 
 
-def _condition(name: str, where: str) -> Condition:
+def _transition(tid: str, name: str, where: str) -> Transition:
+    """A transition from its name: ``Cond``, ``[Cond]``, ``[!Cond]`` / ``[not Cond]``, or ``Action.start|end|fail``."""
     bare = name.strip()
     if bare.startswith("[") and bare.endswith("]"):
         bare = bare[1:-1].strip()
+    negated = bare.startswith("!") or bare.startswith("not ")
+    if negated:
+        bare = bare[1:].strip() if bare.startswith("!") else bare[4:].strip()
+    if "." in bare:
+        base, _, phase = bare.partition(".")
+        if base in _ACTIONS and phase in _PHASES and not negated:
+            return Transition(tid, name, _PHASES[phase], None, _ACTIONS[base])
     c = _CONDITIONS.get(bare)
     if c is None:
-        raise BehaviourError(f"{where}: unknown condition {name!r} (known: {', '.join(_CONDITIONS)})")
-    return c
+        raise BehaviourError(f"{where}: unknown condition {name!r} (known: {', '.join(_CONDITIONS)}, "
+                             "[!Cond] for a sensed condition's - outcome, Action.start/.end/.fail)")
+    if negated and not c.sensing:
+        raise BehaviourError(f"{where}: {name!r}: only a sensed condition ({', '.join(x.value for x in _SENSING)}) has a - outcome")
+    return Transition(tid, name, c, (not negated) if c.sensing else None)
 
 
 def parse_pnml(text: str | bytes, source: str = "plan") -> PetriNet:
@@ -299,11 +366,11 @@ def parse_pnml(text: str | bytes, source: str = "plan") -> PetriNet:
     raw = text.encode("utf-8") if isinstance(text, str) else bytes(text)
     if len(raw) > MAX_PLAN_BYTES:
         raise BehaviourError(f"{source}: {len(raw)} bytes is too large for a plan (at most {MAX_PLAN_BYTES})")
-    low = raw.lower()
-    if b"<!doctype" in low or b"<!entity" in low:
-        raise BehaviourError(f"{source}: DOCTYPE and entity declarations are not allowed in a plan")
     try:
-        root = ET.fromstring(raw)
+        # defusedxml refuses a DOCTYPE (and so any entity) whatever the file's encoding
+        root = SafeET.fromstring(raw, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+    except DefusedXmlException:
+        raise BehaviourError(f"{source}: DOCTYPE and entity declarations are not allowed in a plan") from None
     except ET.ParseError as exc:
         raise BehaviourError(f"{source}: not well-formed PNML XML ({exc})") from None
     nets = [root] if _local(root.tag) == "net" else [e for e in root.iter() if _local(e.tag) == "net"]
@@ -341,7 +408,7 @@ def parse_pnml(text: str | bytes, source: str = "plan") -> PetriNet:
             initial = _count(_text_of(_child(el, "initialMarking")), "initial marking", where, 0)
             places[eid] = _place(eid, label, initial, where)
         else:
-            transitions.append(Transition(eid, label, _condition(label, where)))
+            transitions.append(_transition(eid, label, where))
     tids = {t.id for t in transitions}
     for a in arcs:
         for end in (a.source, a.target):
@@ -360,9 +427,18 @@ def parse_pnml(text: str | bytes, source: str = "plan") -> PetriNet:
     for t in transitions:
         if not pn.inputs(t):
             raise BehaviourError(f"{source}: transition {t.id!r} ({t.name}) has no input place")
+    for t in transitions:
+        if t.action is not None and t.condition is not Condition.START and any(ip.action is not t.action for ip, _ in pn.inputs(t)):
+            raise BehaviourError(f"{source}: transition {t.id!r} ({t.name}) may only leave places of {t.action.value}")
     for p in places.values():
-        if p.ends and not any(tr.condition is Condition.DONE and any(ip.id == p.id for ip, _ in pn.inputs(tr))
-                              for tr in transitions):
+        outs = [tr for tr in transitions if any(ip.id == p.id for ip, _ in pn.inputs(tr))]
+        sensed = p.action.senses if p.action is not None else None
+        if sensed is not None:
+            got = {tr.outcome for tr in outs if tr.condition is sensed}
+            if got != {True, False}:
+                raise BehaviourError(f"{source}: sensing place {p.name!r} needs both outcomes out of it: "
+                                     f"[{sensed.value}] and [!{sensed.value}]")
+        elif p.ends and not any(tr.condition is Condition.DONE for tr in outs):
             raise BehaviourError(f"{source}: place {p.name!r} ends by itself but no Done "
                                  "transition leaves it: its token would be stuck")
     return pn
@@ -428,6 +504,12 @@ class PlanRun:
         t = self.enabled(condition, place)
         if t is None:
             return None
+        return self._fire(t)
+
+    def _enabled(self, t: Transition) -> bool:
+        return all(self.marking.get(p.id, 0) >= w for p, w in self.net.inputs(t))
+
+    def _fire(self, t: Transition) -> Transition:
         for p, w in self.net.inputs(t):
             self.marking[p.id] -= w
             if self.marking[p.id] <= 0:
@@ -436,6 +518,29 @@ class PlanRun:
             self.marking[p.id] += w
         self.fired.append(t)
         return t
+
+    def finish(self, place: Place, ok: bool) -> Transition | None:
+        """End the action of ``place``: a sensing action fires the branch of its outcome
+        ``ok`` (+ or -), another fires Done (``A.end``), or Failed when ``ok`` is false and
+        the plan has a Failed out of it.  None when nothing could fire."""
+        sensed = place.action.senses if place.action is not None else None
+        if sensed is not None:
+            t = next((t for t in self.net.transitions if t.condition is sensed and t.outcome is ok
+                      and any(p.id == place.id for p, _ in self.net.inputs(t))), None)
+            return self._fire(t) if t is not None and self._enabled(t) else None
+        cond = Condition.DONE if ok or self.enabled(Condition.FAILED, place) is None else Condition.FAILED
+        return self.fire(cond, place)
+
+    def interrupt(self, condition: Condition) -> Transition | None:
+        """Preempt the executing action an interrupt ``condition`` leaves from; None if none."""
+        return self.fire(condition)
+
+    def starts(self) -> list[Transition]:
+        """Fire every enabled start transition (``A.start``), in file order, until none is."""
+        fired = []
+        while (t := self.enabled(Condition.START)) is not None and len(fired) < 100:
+            fired.append(self.fire(Condition.START))
+        return [t for t in fired if t is not None]
 
     def entered(self, t: Transition) -> list[Place]:
         """The output places of a fired transition."""

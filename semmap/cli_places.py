@@ -1,7 +1,7 @@
 """``semmap places``: place recognition and the augmented navigation graph (paper 001).
 
 ``semmap places -w W build TRAJECTORY`` recognises every frame of a trajectory
-(see :func:`sim.placesynth.read_trajectory` for the format), builds the
+(see :func:`perception.trajectory.read_trajectory` for the format), builds the
 TM, LSTM, TAM and ANG, and writes into the world:
 
 * ``places_model.npz`` the place recogniser (vocabulary + SVMs; arrays only),
@@ -11,9 +11,13 @@ TM, LSTM, TAM and ANG, and writes into the world:
 * ``places.png`` the Fig.-7-like picture;
 * the facts ``place/2``, ``place_vertex/3``, ``place_transition/3``, ``label/2``.
 
-``--generate`` first makes TRAJECTORY (and a labelled training tour in
-``TRAJECTORY/train``) from the world's map and areas, or from ``--map`` and
-``--rooms`` images.  ``semmap places -w W route FROM TO`` prints the go-to plan.
+``--generate`` first makes a tour (and a labelled training tour) from the world's map
+and areas, or from ``--map`` and ``--rooms`` images, and renders its frames in memory;
+with ``--keep-frames`` they are also written as trajectories into TRAJECTORY and
+``TRAJECTORY/train`` (otherwise nothing is written there).  ``--paper-only`` builds the
+ANG with paper 001's rules alone (``PlaceGraphParams(paper_only=True)``).  Each stage
+prints one line on stderr (a running frame count as well on a terminal).
+``semmap places -w W route FROM TO`` prints the go-to plan.
 """
 
 from __future__ import annotations
@@ -49,6 +53,9 @@ METHODS = ("neural-gas", "kmeans")
 is the default."""
 
 GRAPH_DEFAULTS = {"t_delta": 1.0, "t_lstm": 0.15, "window": 9, "burst_travel": 3.0}
+
+STEP_DEFAULT = 0.2
+"""Metres between generated frames (the training tour: twice that, with more wandering)."""
 """The defaults of the :class:`mapping.placegraph.PlaceGraphParams` fields that ``places
 build`` takes as options.
 
@@ -70,7 +77,9 @@ def register(subparsers) -> None:
     b.add_argument("--rooms", metavar="PNG", help="with --generate and --map: the same plan with every doorway closed by a black line")
     b.add_argument("--resolution", type=float, default=0.05, metavar="M", help="metres per pixel of --map (default 0.05)")
     b.add_argument("--categories", metavar="A,B,...", help="place categories (default: corridor,office,...): --map rooms draw from them (the first goes to the hub room); a world area gets its nearest class among them (phdRoom is an Office: office)")
-    b.add_argument("--step", type=float, default=0.1, metavar="M", help="with --generate: metres between frames (default 0.1)")
+    b.add_argument("--step", type=float, default=STEP_DEFAULT, metavar="M", help=f"with --generate: metres between frames (default {STEP_DEFAULT:g})")
+    b.add_argument("--keep-frames", action="store_true", help="with --generate: also write the frames (TRAJECTORY and TRAJECTORY/train); without it nothing is written there")
+    b.add_argument("--paper-only", action="store_true", help="paper 001's rules alone: every extra partitioning rule off (docs/places.md)")
     b.add_argument("--size", default="640x480", metavar="WxH", help="with --generate: frame size (default 640x480)")
     b.add_argument("--seed", type=int, default=0, help="with --generate: random seed (default 0)")
     b.add_argument("--train", metavar="TRAJECTORY", help="a labelled trajectory (label column) to train the recogniser on")
@@ -90,6 +99,7 @@ def register(subparsers) -> None:
     r.add_argument("goal", metavar="TO", help="a place name or its words")
     r.add_argument("--json", action="store_true", help="print one JSON object")
     r.add_argument("--picture", metavar="PNG", help="also draw the route (Fig. 7 style) into this file")
+    r.add_argument("--verbose", action="store_true", help="also print the LSTM vertex path (a line per vertex)")
     r.set_defaults(func=cmd_route)
 
 
@@ -151,33 +161,71 @@ def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
     return floor_plan_from_rooms(sm.map.free, sm.rooms.labels, names, sm.map.resolution, sm.map.origin[:2], by_class)
 
 
-def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> FloorPlan:
+class _Frames:
+    """A run of frames: poses, labels (or None) and the frame of each index, from disk or rendered."""
+
+    def __init__(self, poses, labels, frame, where: str):
+        self.poses, self.labels, self.frame, self.where = poses, labels, frame, where
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    @classmethod
+    def read(cls, path: str | Path) -> "_Frames":
+        from sim.placesynth import read_trajectory
+
+        traj = read_trajectory(path)
+        return cls(traj.poses, traj.labels, traj.image, str(traj.folder / "trajectory.csv"))
+
+    @classmethod
+    def rendered(cls, tour, renderer) -> "_Frames":
+        labels = tuple(renderer.plan.categories[int(r)] for r in tour.rooms)
+        return cls(tour.poses, labels, lambda i: renderer.render(tour.poses[i], int(tour.rooms[i]), frame_index=i), "the generated tour")
+
+
+def _generate(args: argparse.Namespace, world: Path, out: Path, kb=None) -> tuple[FloorPlan, _Frames, _Frames]:
+    """The tour and the training tour of ``--generate`` (written into ``out`` with ``--keep-frames``)."""
     from perception.places import PlaceError
     from sim.placesynth import SceneRenderer, plan_tour, write_trajectory
 
-    if out.exists() and any(out.iterdir()):
-        raise PlaceError(f"{out} already exists and is not empty: --generate writes a new trajectory there")
+    if args.keep_frames and out.exists() and any(out.iterdir()):
+        raise PlaceError(f"{out} already exists and is not empty: --generate --keep-frames writes a new trajectory there")
     size = _size(args.size)
     plan = _plan(args, world, kb)
-    _say(f"generating a trajectory through {len(plan.room_ids)} rooms into {out}")
     tour = plan_tour(plan, step=args.step, seed=args.seed)
-    write_trajectory(out, tour, SceneRenderer(plan, size, seed=args.seed, world_seed=args.seed))
     # Rooms are short detours off the corridor: more wandering in each gives every category its share.
     train = plan_tour(plan, step=args.step * 2, seed=args.seed + 1, wander=5)
-    write_trajectory(out / "train", train, SceneRenderer(plan, size, seed=args.seed + 1, world_seed=args.seed))
-    return plan
+    _stage(f"generated a {len(tour)}-frame tour through {len(plan.room_ids)} rooms and a {len(train)}-frame training tour"
+           + (f" (frames into {out})" if args.keep_frames else " (frames in memory; --keep-frames writes them)"))
+    test_r = SceneRenderer(plan, size, seed=args.seed, world_seed=args.seed)
+    train_r = SceneRenderer(plan, size, seed=args.seed + 1, world_seed=args.seed)
+    if args.keep_frames:
+        write_trajectory(out, tour, test_r)
+        write_trajectory(out / "train", train, train_r)
+        return plan, _Frames.read(out), _Frames.read(out / "train")
+    return plan, _Frames.rendered(tour, test_r), _Frames.rendered(train, train_r)
 
 
-def _train(traj_path: str | Path, args: argparse.Namespace) -> PlaceModel:
+def _train(frames: _Frames, args: argparse.Namespace) -> PlaceModel:
     from perception.places import PlaceError, PlaceModel, SiftExtractor, VocabularyMethod
-    from sim.placesynth import read_trajectory
 
-    traj = read_trajectory(traj_path)
-    if traj.labels is None:
-        raise PlaceError(f"{traj.folder / 'trajectory.csv'}: a training trajectory needs a label column (the true place category of each frame)")
-    _say(f"training the place recogniser on {len(traj)} frames ({args.method}, N_Q={args.words}, C={args.svm_c:g})")
-    frames = (traj.image(i) for i in range(len(traj)))
-    return PlaceModel.train(frames, traj.labels, n_words=args.words, method=VocabularyMethod(args.method), C=args.svm_c, extractor=SiftExtractor())
+    if frames.labels is None:
+        raise PlaceError(f"{frames.where}: a training trajectory needs a label column (the true place category of each frame)")
+    _stage(f"training the place recogniser on {len(frames)} frames ({args.method}, N_Q={args.words}, C={args.svm_c:g})")
+    images = (frames.frame(i) for i in _counted(len(frames), "training frame"))
+    return PlaceModel.train(images, frames.labels, n_words=args.words, method=VocabularyMethod(args.method), C=args.svm_c, extractor=SiftExtractor())
+
+
+def _counted(n: int, what: str):
+    """0 .. n-1, with a running count on stderr when it is a terminal."""
+    t0 = time.monotonic()
+    tty = sys.stderr.isatty()
+    for i in range(n):
+        if tty and (i % 50 == 0 or i == n - 1):
+            print(f"\rplaces: {what} {i + 1}/{n} ({time.monotonic() - t0:.0f} s)", end="", file=sys.stderr)
+        yield i
+    if tty:
+        print(file=sys.stderr)
 
 
 def cmd_build(args: argparse.Namespace) -> int:
@@ -187,34 +235,36 @@ def cmd_build(args: argparse.Namespace) -> int:
     from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
     from mapping.placerender import render_places, save_places_picture
     from perception.places import PlaceError, PlaceModel
-    from sim.placesynth import read_trajectory
+    from perception.trajectory import read_trajectory
 
     world = world_path(args)
     kb = open_world(args)
+    t_start = time.monotonic()
     try:
-        params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window, burst_travel=args.burst_travel)
+        params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window, burst_travel=args.burst_travel,
+                                  paper_only=args.paper_only)
         traj_path = Path(args.trajectory)
-        plan = _generate(args, world, traj_path, kb) if args.generate else None
-        traj = read_trajectory(traj_path)
+        plan, generated_train = None, None
+        if args.generate:
+            plan, traj, generated_train = _generate(args, world, traj_path, kb)
+        else:
+            traj = _Frames.read(traj_path)
         model, trained = None, False
         if args.train:
-            model, trained = _train(args.train, args), True
+            model, trained = _train(_Frames.read(args.train), args), True
         elif (world / MODEL_FILE).is_file():
             model = PlaceModel.load(world / MODEL_FILE)
-        elif args.generate:
-            model, trained = _train(traj_path / "train", args), True
+        elif generated_train is not None:
+            model, trained = _train(generated_train, args), True
         else:
             raise PlaceError(f"no place model in {world}: pass --train LABELLED_TRAJECTORY (or --generate to make one)")
+        _stage(f"recognising {len(traj)} frames and building the TM, LSTM and TAM ({time.monotonic() - t_start:.0f} s so far)")
         builder = PlaceGraphBuilder(model.classes, params)
-        t0 = time.monotonic()
-        for i in range(len(traj)):
-            rec = model.recognise(traj.image(i))
+        for i in _counted(len(traj), "frame"):
+            rec = model.recognise(traj.frame(i))
             builder.add(traj.poses[i], rec.histogram, rec.margins)
-            if sys.stderr.isatty() and (i % 50 == 0 or i == len(traj) - 1):
-                print(f"\rplaces: frame {i + 1}/{len(traj)} ({time.monotonic() - t0:.0f} s)", end="", file=sys.stderr)
-        if sys.stderr.isatty():
-            print(file=sys.stderr)
         builder.flush()
+        _stage(f"recalling the ANG from {len(builder.vertices)} LSTM vertices" + (" (paper-only rules)" if args.paper_only else ""))
         ang = builder.ang()
         if not ang.places:
             raise PlaceError(f"{traj_path}: no place found along the trajectory")
@@ -245,7 +295,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     for p in ang.places:
         links = ", ".join(f"{b} {e:.2g}" for (a, b), e in sorted(ang.transitions.items()) if a == p.name)
         print(f"  {p.name:16s} {len(p.vertices):4d} vertices  -> {links or '-'}")
-    print(f"current place: {current}; picture: {world / PICTURE_FILE}")
+    print(f"current place: {current}; picture: {world / PICTURE_FILE} ({time.monotonic() - t_start:.0f} s)")
     return 0
 
 
@@ -287,7 +337,9 @@ def cmd_route(args: argparse.Namespace) -> int:
         print_json({"places": list(route.places), "vertices": list(route.vertices), "poses": [list(p) for p in route.poses], "length": round(route.length, 3), "cost": round(route.cost, 3)})
     else:
         print(" > ".join(route.places) + f"   ({route.length:.1f} m through {len(route.vertices)} LSTM vertices)")
-        for v, (x, y) in zip(route.vertices, route.poses):
+        for k, place in enumerate(route.places, 1):
+            print(f"  {k}. {place}")
+        for v, (x, y) in zip(route.vertices, route.poses) if args.verbose else ():
             print(f"  {ang.place_of_vertex(v).name:16s} vertex {v:4d}  x={x:.2f} y={y:.2f}")
     return 0
 
@@ -305,6 +357,6 @@ def _load_background(world: Path) -> tuple[np.ndarray, float, tuple[float, float
         return free, float(z["resolution"]), (float(z["origin"][0]), float(z["origin"][1]))
 
 
-def _say(text: str) -> None:
-    if sys.stderr.isatty():
-        print(text, file=sys.stderr)
+def _stage(text: str) -> None:
+    """One line of progress on stderr, terminal or not."""
+    print(f"places: {text}", file=sys.stderr, flush=True)

@@ -24,7 +24,6 @@ Everything is seeded: the same arguments give the same frames.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +36,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from perception.places import PlaceError
+from perception.trajectory import TrajectoryFile, read_trajectory, write_frames
 
 __all__ = [
     "DEFAULT_CATEGORIES",
@@ -590,114 +590,18 @@ def _draw_element(img: np.ndarray, kind: str, x: float, y: float, s: float, tone
 # ----------------------------------------------------------------------------- trajectory files
 
 
-@dataclass(frozen=True)
-class TrajectoryFile:
-    """A trajectory read from disk (see :func:`write_trajectory` for the format).
-
-    Attributes:
-        folder: the trajectory folder.
-        poses: float array (N, 3) of x, y, theta.
-        times: float array (N,) seconds.
-        images: image paths, one a frame.
-        rooms: true room id of each frame, or None when the file has none.
-        labels: true category of each frame, or None when the file has none.
-    """
-
-    folder: Path
-    poses: np.ndarray
-    times: np.ndarray
-    images: tuple[Path, ...]
-    rooms: tuple[int, ...] | None = None
-    labels: tuple[str, ...] | None = None
-
-    def __len__(self) -> int:
-        return len(self.images)
-
-    def image(self, i: int) -> np.ndarray:
-        """Frame ``i`` as a grey uint8 image."""
-        if not self.images[i].is_file():  # OpenCV would log a warning of its own
-            raise PlaceError(f"{self.images[i]}: no such image file (frame {i} of {self.folder / 'trajectory.csv'})")
-        img = cv2.imread(str(self.images[i]), cv2.IMREAD_GRAYSCALE)
-        if img is None:
-            raise PlaceError(f"{self.images[i]}: not a readable image (frame {i} of {self.folder / 'trajectory.csv'})")
-        return img
-
-
 def write_trajectory(folder: str | Path, tour: Tour, renderer: SceneRenderer, speed: float = 0.5) -> Path:
-    """Write ``tour`` with its frames as a trajectory folder.
-
-    Format: ``FOLDER/trajectory.csv`` with the header
-    ``t,x,y,theta,image,room,label`` (seconds, metres, radians, a PNG path
-    relative to FOLDER, the true room id, its category), and the frames as
-    ``FOLDER/frames/000000.png``, ...  ``room`` and ``label`` are optional
-    when reading.
+    """Write ``tour`` with its frames as a trajectory folder (format:
+    :func:`perception.trajectory.write_frames`, with the true room and category of each
+    frame), timed as driven at ``speed`` m/s.
 
     Returns:
         the path of ``trajectory.csv``.
     """
-    folder = Path(folder)
-    (folder / "frames").mkdir(parents=True, exist_ok=True)
-    path = folder / "trajectory.csv"
-    with open(path, "w", newline="") as fh:
-        out = csv.writer(fh)
-        out.writerow(["t", "x", "y", "theta", "image", "room", "label"])
-        for i, (pose, room) in enumerate(zip(tour.poses, tour.rooms)):
-            name = f"frames/{i:06d}.png"
-            cv2.imwrite(str(folder / name), renderer.render(pose, int(room), frame_index=i))
-            out.writerow([f"{i * tour.step / speed:.3f}", f"{pose[0]:.4f}", f"{pose[1]:.4f}", f"{pose[2]:.4f}", name, int(room), renderer.plan.categories[int(room)]])
-    return path
-
-
-def read_trajectory(path: str | Path) -> TrajectoryFile:
-    """Read a trajectory folder (or its ``trajectory.csv``).
-
-    Raises:
-        PlaceError: the file is missing, lacks a needed column, or a value is malformed.
-    """
-    path = Path(path)
-    csv_path = path / "trajectory.csv" if path.is_dir() else path
-    if not csv_path.is_file():
-        raise PlaceError(f"{csv_path}: no such trajectory file (expected a folder with trajectory.csv)")
-    folder = csv_path.parent
-    try:
-        with open(csv_path, newline="", encoding="utf-8") as fh:
-            return _read_trajectory_rows(csv.DictReader(fh), csv_path, folder)
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise PlaceError(f"{csv_path}: not a CSV text file ({exc})") from None
-
-
-def _read_trajectory_rows(reader: csv.DictReader, csv_path: Path, folder: Path) -> TrajectoryFile:
-    """The frames of an open trajectory.csv (see :func:`read_trajectory`)."""
-    need = {"x", "y", "theta", "image"}
-    cols = set(reader.fieldnames or ())
-    if not need <= cols:
-        raise PlaceError(f"{csv_path}: missing column(s) {sorted(need - cols)} (header must have t,x,y,theta,image[,room,label])")
-    poses, times, images, rooms, labels = [], [], [], [], []
-    for n, row in enumerate(reader, start=2):
-        try:
-            poses.append((float(row["x"]), float(row["y"]), float(row["theta"])))
-            times.append(float(row["t"]) if row.get("t") not in (None, "") else float(n - 2))
-            if "room" in cols and row["room"] not in (None, ""):
-                rooms.append(int(row["room"]))
-        except ValueError as exc:
-            raise PlaceError(f"{csv_path}:{n}: malformed number ({exc})") from None
-        except TypeError:  # DictReader gives None for the columns a short row lacks
-            raise PlaceError(f"{csv_path}:{n}: the row has fewer values than the header has columns") from None
-        if not row["image"]:
-            raise PlaceError(f"{csv_path}:{n}: empty image path")
-        images.append(folder / row["image"])
-        if "label" in cols and row["label"]:
-            labels.append(row["label"])
-    if not images:
-        raise PlaceError(f"{csv_path}: no frames")
-    return TrajectoryFile(
-        folder=folder,
-        poses=np.asarray(poses, float),
-        times=np.asarray(times, float),
-        images=tuple(images),
-        rooms=tuple(rooms) if len(rooms) == len(images) else None,
-        labels=tuple(labels) if len(labels) == len(images) else None,
-    )
+    times = [i * tour.step / speed for i in range(len(tour.poses))]
+    frames = (renderer.render(pose, int(room), frame_index=i) for i, (pose, room) in enumerate(zip(tour.poses, tour.rooms)))
+    return write_frames(folder, times, tour.poses, frames, [int(r) for r in tour.rooms],
+                        [renderer.plan.categories[int(r)] for r in tour.rooms])
 
 
 # ----------------------------------------------------------------------------- helpers

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -118,3 +119,50 @@ def test_negative_burst_travel_exits_2_naming_it(built_world, tmp_path, capsys):
     assert main(["places", "-w", str(built_world), "build", str(tmp_path / "t"), "--burst-travel", "-1"]) == 2
     assert "burst_travel must be >= 0, got -1" in capsys.readouterr().err
     assert {p.name: p.stat().st_mtime_ns for p in built_world.iterdir()} == before
+
+
+def test_generate_keeps_no_frames_unless_asked_and_says_each_stage(plan_files, tmp_path, capsys):
+    world = tmp_path / "w"
+    assert main(["init", "-w", str(world)]) == 0
+    png, gt = plan_files
+    common = ["--generate", "--map", str(png), "--rooms", str(gt), "--categories", "corridor,office,kitchen",
+              "--size", "96x72", "--step", "0.4", "--words", "20", "--method", "kmeans"]
+    capsys.readouterr()
+    assert main(["places", "-w", str(world), "build", str(tmp_path / "t1"), *common]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert not (tmp_path / "t1").exists()
+    # One line a stage, on stderr even when it is not a terminal (pytest captures it).
+    assert [line.split(" ")[1] for line in err] == ["generated", "training", "recognising", "recalling"]
+    assert main(["places", "-w", str(world), "build", str(tmp_path / "t2"), *common, "--keep-frames", "--paper-only"]) == 0
+    assert len(list((tmp_path / "t2" / "frames").glob("*.png"))) > 10
+    assert (tmp_path / "t2" / "train" / "trajectory.csv").is_file()
+    assert "(paper-only rules)" in capsys.readouterr().err
+    from mapping.placegraph import PlaceGraphBuilder
+    assert PlaceGraphBuilder.load(world / "places_graph.npz").params.paper_only
+
+
+def test_the_robot_drives_to_a_place_over_the_ang_and_says_so(office_world, tmp_path):
+    import shutil
+
+    from kb.store import WorldKB
+    from semmap.robot import RobotSession
+
+    world = tmp_path / "w"
+    shutil.copytree(office_world, world)
+    kb = WorldKB.open(world)
+    try:
+        s = RobotSession(kb, seed=0)
+        turn = s.handle("go to the office 1")
+        route = turn.to_json()["place_route"]
+        assert "over the places" in turn.reply and route["places"][-1] == "office1"
+        first = kb.query(term("place_vertex", "office1", Var("_I"), Var("P")))[0]["P"]
+        assert math.dist((s.sim.x, s.sim.y), first.args[:2]) < 0.3  # the goal is the place's first vertex
+        # An area with places in it goes over the ANG too, and ends at the area's own pose.
+        turn = s.handle("go to the laboratory")
+        assert turn.to_json()["place_route"]["places"][-1].startswith("laboratory")
+        assert s.sm.area_of(s.sim.x, s.sim.y) == "laboratory"
+        # Home is no place: paper 000's graph, no place route.
+        turn = s.handle("go home")
+        assert turn.reply == "I am home." and turn.to_json().get("place_route") is None
+    finally:
+        kb.close()

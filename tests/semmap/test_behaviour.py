@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import math
+import re
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -59,7 +63,7 @@ def test_turn_left_while_following_returns_to_following():
         assert run.fire(c) is not None
     assert run.is_marked("Turn_Left")
     run.fire(Condition.DONE)
-    assert [p.name for p in run.marked()] == ["FollowPerson"]
+    assert [p.name for p in run.marked()] == ["FollowPerson.exec"]
 
 
 def test_grammar_set_follows_the_state():
@@ -152,3 +156,126 @@ def test_any_text_is_a_plan_or_a_behaviour_error(text):
         parse_pnml(text)
     except BehaviourError:
         pass
+
+
+# ----- PNP: sensing actions, start/exec/end, interrupts (paper 000), read from the PNML ----------
+
+SENSING = _net(_place("w", "Wait", 1) + _place("f", "FollowPerson.exec") + _place("l", "LookForPerson") + _place("s", "Say.lost"),
+               _tr("t0", "FollowMe") + _tr("t1", "PersonLost") + _tr("t2", "[PersonSeen]") + _tr("t3", "[!PersonSeen]")
+               + _tr("t4", "Say.end"),
+               _arc("a0", "w", "t0") + _arc("a1", "t0", "f") + _arc("a2", "f", "t1") + _arc("a3", "t1", "l")
+               + _arc("a4", "l", "t2") + _arc("a5", "t2", "f") + _arc("a6", "l", "t3") + _arc("a7", "t3", "s")
+               + _arc("a8", "s", "t4") + _arc("a9", "t4", "w"))
+
+
+@pytest.mark.parametrize("found, after", [(True, ["FollowPerson.exec"]), (False, ["Say.lost"])])
+def test_a_sensing_actions_outcome_picks_the_branch(found, after):
+    run = PlanRun(parse_pnml(SENSING))
+    run.fire(Condition.FOLLOW_ME)
+    assert run.interrupt(Condition.PERSON_LOST).name == "PersonLost"
+    look = run.marked()[0]
+    assert look.action is Action.LOOK_FOR_PERSON
+    assert run.finish(look, found).outcome is found
+    assert [p.name for p in run.marked()] == after
+
+
+def test_an_interrupt_fires_only_out_of_the_action_it_preempts():
+    run = PlanRun(parse_pnml(SENSING))
+    assert run.interrupt(Condition.PERSON_LOST) is None  # waiting, not following
+    assert [p.name for p in run.marked()] == ["Wait"]
+
+
+def test_start_and_end_transitions_of_an_action():
+    text = _net(_place("w", "Wait", 1) + _place("g", "GoHome.exec"),
+                _tr("s", "GoHome.start") + _tr("e", "GoHome.end"),
+                _arc("a", "w", "s") + _arc("b", "s", "g") + _arc("c", "g", "e") + _arc("d", "e", "w"))
+    run = PlanRun(parse_pnml(text))
+    assert [t.name for t in run.starts()] == ["GoHome.start"]  # the executor starts it by itself
+    assert run.finish(run.marked()[0], True).name == "GoHome.end"
+    assert [p.name for p in run.marked()] == ["Wait"]
+
+
+@pytest.mark.parametrize("change, needle", [
+    (("<text>[!PersonSeen]</text>", "<text>Done</text>"), "needs both outcomes"),
+    (("<text>Say.end</text>", "<text>GoHome.end</text>"), "may only leave places of GoHome"),
+    (("<text>PersonLost</text>", "<text>[!FollowMe]</text>"), "only a sensed condition"),
+])
+def test_bad_pnp_structure_is_refused(change, needle):
+    with pytest.raises(BehaviourError, match=re.escape(needle)):
+        parse_pnml(SENSING.replace(*change), "bad.pnml")
+
+
+def test_a_utf16_plan_with_an_internal_entity_is_refused_not_expanded():
+    text = ('<?xml version="1.0" encoding="UTF-16"?><!DOCTYPE pnml [<!ENTITY w "Wait">]>'
+            + SMALL.split("?>", 1)[1].replace(">Wait<", ">&w;<"))
+    raw = text.encode("utf-16")
+    assert b"<!ENTITY" not in raw and b"<!DOCTYPE" not in raw.upper()  # a byte search cannot see it
+    with pytest.raises(BehaviourError, match="DOCTYPE and entity declarations are not allowed"):
+        parse_pnml(raw, "evil.pnml")
+    plain = SMALL.replace('<?xml version="1.0"?>', '<?xml version="1.0" encoding="UTF-16"?>').encode("utf-16")
+    assert parse_pnml(plain).name == "n"  # UTF-16 itself is fine
+
+
+def test_the_bundled_plan_has_the_papers_interrupts_and_a_sensing_recovery():
+    net = default_plan()
+    follow = net.place_named("FollowPerson.exec")
+    go = net.place_named("GoToPlace.exec")
+    outs = {p.name: {t.condition for t in net.transitions if any(i.id == p.id for i, _ in net.inputs(t))} for p in (follow, go)}
+    assert Condition.PERSON_LOST in outs["FollowPerson.exec"] and Condition.NEW_COMMAND in outs["GoToPlace.exec"]
+    assert net.place_named("LookForPerson").action.senses is Condition.PERSON_SEEN
+
+
+@contextlib.contextmanager
+def _robot(world, plan_text=None):
+    """A started robot session on ``world`` (with an edited plan), closed afterwards."""
+    from kb.store import WorldKB
+    from semmap.robot import RobotSession
+
+    kb = WorldKB.open(world)
+    try:
+        s = RobotSession(kb, plan=parse_pnml(plan_text, "edited.pnml") if plan_text else None)
+        s.start()
+        yield s
+    finally:
+        kb.close()
+
+
+def _lose_the_person(s):
+    """Follow, then the person vanishes far away (behind walls) and walks on there."""
+    assert s.handle("follow me").reply == "I am following you."
+    far = s.sm.tags.area("laboratory")
+    s.sim.person.x, s.sim.person.y, s.sim.person.path = far.x, far.y, []
+    return s.handle("[walks to laboratory]").reply
+
+
+def test_the_person_lost_while_following_interrupts_and_the_recovery_looks_then_waits(office):
+    with _robot(office) as s:
+        reply = _lose_the_person(s)
+        assert reply.startswith("I lost you after") and "Come back in front of me" in reply
+        assert [p.name for p in s.run.marked()] == ["Wait"] and not s.following
+        assert any(t.name == "[!PersonSeen]" for t in s.run.fired)  # the sensing action looked, in vain
+
+
+def test_editing_the_pnml_changes_the_recovery_from_a_lost_person(office):
+    # The - branch of LookForPerson now leads to GoHome instead of Say.lost.
+    text = DEFAULT_PLAN.read_text().replace('<arc id="a103" source="t51" target="p19"/>', '<arc id="a103" source="t51" target="p3"/>')
+    with _robot(office, text) as s:
+        reply = _lose_the_person(s)
+        assert "I am home." in reply and math.dist((s.sim.x, s.sim.y), s.home[:2]) < 0.3
+
+
+def test_a_new_command_while_driving_preempts_the_go_to(office):
+    with _robot(office) as s:
+        assert s.handle('[says "go home" after 2 m]').reply.startswith("(you will say")
+        start = s.sim.odometer
+        reply = s.handle("go to the lab").reply
+        assert "while I was driving" in reply and "I am home." in reply and "I am in the lab" not in reply
+        assert math.dist((s.sim.x, s.sim.y), s.home[:2]) < 0.3 and s.sim.odometer - start < 4.5
+
+
+def test_without_the_interrupt_in_the_pnml_the_go_to_drives_on_then_takes_the_command(office):
+    text = DEFAULT_PLAN.read_text().replace('<transition id="t53"><name><text>NewCommand</text>', '<transition id="t53"><name><text>Stop</text>')
+    with _robot(office, text) as s:
+        s.handle('[says "go home" after 2 m]')
+        reply = s.handle("go to the lab").reply
+        assert reply.index("I am in the lab") < reply.index("(Now: \"go home\".)") < reply.index("I am home.")
