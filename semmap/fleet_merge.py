@@ -197,10 +197,10 @@ def _resolve_key(view: _View, holder: Register, new: Register, p: Pulled, d: Dec
 def _clashes(view: _View, me: str, pulled: list[Pulled], parse: Callable[[str], Any],
              d: Decision) -> dict[tuple[str, int], list[tuple[str, str]]]:
     """Names minted twice: which pulled mint batches are renamed; local ones are renamed at once."""
-    mints: dict[str, list[tuple[tuple[int, str], str, int, bool]]] = {}
+    mints: dict[str, list[tuple[tuple[int, str], str, int, bool, Any]]] = {}
     for p in pulled:
         if p.present and p.mint and p.fact.functor == "object" and len(p.fact.args) == 3:
-            mints.setdefault(str(p.fact.args[0]), []).append((p.order, p.robot, p.seq, False))
+            mints.setdefault(str(p.fact.args[0]), []).append((p.order, p.robot, p.seq, False, p.fact))
     renames: dict[tuple[str, int], list[tuple[str, str]]] = {}
     if not mints:
         return renames
@@ -209,13 +209,13 @@ def _clashes(view: _View, me: str, pulled: list[Pulled], parse: Callable[[str], 
         batches.setdefault((q.robot, q.seq), set()).add(q.text)
     for name, incoming in mints.items():
         robots = {m[1] for m in incoming}
-        local = [(h.order, h.origin, h.seq, True) for h in view.holders(f"object/3:{to_text(name)}", "")
-                 if h.mint and h.origin not in robots]
-        everyone = sorted(incoming + local)
+        local = [(h.order, h.origin, h.seq, True, _parsed(parse, h.text))
+                 for h in view.holders(f"object/3:{to_text(name)}", "") if h.mint and h.origin not in robots]
+        everyone = sorted(incoming + local, key=lambda m: m[:4])
         keeper = everyone[0]
         keep_texts = batches.get((keeper[1], keeper[2]), set())
-        for _order, robot, seq, is_local in everyone[1:]:
-            if robot == keeper[1]:
+        for _order, robot, seq, is_local, fact in everyone[1:]:
+            if robot == keeper[1] or same_thing(keeper[4], fact):
                 continue
             new_name = _clash_name(name, robot)
             d.clashes.append(f"{name} was minted by {keeper[1]} and by {robot} for different things; "
@@ -225,6 +225,47 @@ def _clashes(view: _View, me: str, pulled: list[Pulled], parse: Callable[[str], 
             else:
                 renames.setdefault((robot, seq), []).append((name, new_name))
     return renames
+
+
+SAME_THING_RADIUS = 1.0
+"""Metres: two robots that mint one name for objects this close (and of one kind) mean one thing."""
+
+
+def _parsed(parse: Callable[[str], Any], text: str) -> Any:
+    try:
+        return parse(text)
+    except Exception:  # noqa: BLE001 - an unreadable register is no evidence of one thing
+        return None
+
+
+def same_thing(a: Any, b: Any) -> bool:
+    """Whether two minted ``object/3`` facts of one name describe one thing: their poses
+    lie within :data:`SAME_THING_RADIUS` and their ``type`` properties (when given) agree.
+    Two robots started from one building's map mint every object of it alike.
+
+    Examples:
+        >>> from kb.terms import term
+        >>> def obj(x, y):
+        ...     return term("object", "door1", term("pose", x, y, 0.0), [])
+        >>> same_thing(obj(1.0, 2.0), obj(1.2, 2.1))
+        True
+        >>> same_thing(obj(1.0, 2.0), obj(9.0, 2.0))
+        False
+    """
+    try:
+        pa, pb = a.args[1], b.args[1]
+        dx, dy = float(pa.args[0]) - float(pb.args[0]), float(pa.args[1]) - float(pb.args[1])
+    except (AttributeError, IndexError, TypeError, ValueError):
+        return False
+    return dx * dx + dy * dy <= SAME_THING_RADIUS ** 2 and _kind(a) == _kind(b)
+
+
+def _kind(fact: Any) -> str | None:
+    props = fact.args[2] if isinstance(fact.args[2], (list, tuple)) else ()
+    for item in props:
+        if getattr(item, "functor", None) == "-" and len(item.args) == 2 and str(item.args[0]) == "type":
+            return str(item.args[1])
+    return None
 
 
 def _rename_local(view: _View, me: str, robot: str, seq: int, name: str, new_name: str,

@@ -84,6 +84,20 @@ def test_a_name_two_robots_minted_for_different_things_is_kept_apart_and_reporte
     assert not any(f.startswith("object(printer1,pose(20.0") for f in facts)
 
 
+def test_two_robots_started_from_one_map_mint_its_objects_alike_and_clash_on_none(tmp_path, oxigraph):
+    """Both robots hold the same building's objects (or the same one seen 0.3 m apart): one thing each."""
+    a = new_world(tmp_path / "a", [DOOR, "instance_of(door1,'Door')", "object(printer1,pose(3.0,1.0,0.0),[])"])
+    b = new_world(tmp_path / "b", [DOOR, "instance_of(door1,'Door')", "object(printer1,pose(3.3,1.0,0.0),[])"])
+    sync(a, oxigraph.url, "ra")
+    report = sync(b, oxigraph.url, "rb")
+    assert report.clashes == []
+    sync(a, oxigraph.url, "ra")
+    facts = shared(a)
+    assert facts == shared(b)
+    assert not any("_rb" in f or "_ra" in f for f in facts)
+    assert [f for f in facts if f.startswith("object(printer1,")] == ["object(printer1,pose(3.3,1.0,0.0),[])"]
+
+
 def test_the_robot_pose_stays_in_its_own_world(tmp_path, oxigraph):
     a = new_world(tmp_path / "a", ["robot_pose(pose(1.0,2.0,0.0))", "area(hall)"])
     b = new_world(tmp_path / "b", ["robot_pose(pose(7.0,7.0,0.0))"])
