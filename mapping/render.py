@@ -13,7 +13,11 @@
 * ``route.png`` (when a route is given): the overview with the route's metric path in
   green and its waypoints numbered.
 
-Small maps are scaled up (nearest neighbour) so that text stays readable.
+Small maps are scaled up (nearest neighbour) so that text stays readable.  Every picture
+is cropped to the known part of the map plus a margin and has, in a strip below it, what
+it shows, a scale bar and the map frame's axes (:mod:`mapping.drawing`); every label is
+inside the picture, moved off the labels and markers drawn before it (route step
+numbers go where no label is), and abbreviated with a legend line when too long.
 """
 
 from __future__ import annotations
@@ -26,16 +30,14 @@ from typing import TYPE_CHECKING
 import cv2
 import numpy as np
 
+from mapping.drawing import LabelPlacer, finish, known_box
 from mapping.occupancy import MapError
 
 if TYPE_CHECKING:  # pragma: no cover
     from mapping.build import SemanticMap
     from mapping.planning import Route
 
-__all__ = ["render", "area_colours", "draw_areas"]
-
-_FONT = cv2.FONT_HERSHEY_SIMPLEX
-
+__all__ = ["render", "render_tour", "overview", "area_colours", "draw_areas"]
 
 def area_colours(n: int) -> np.ndarray:
     """``n`` distinct light BGR colours (golden-ratio hues), row i for label i + 1."""
@@ -47,8 +49,14 @@ def area_colours(n: int) -> np.ndarray:
     return out[:n]
 
 
+MARGIN_M = 0.5
+"""Metres of the map kept around its known part when a picture is cropped (at most 5 % of
+the known part's longer side, at least 12 pixels)."""
+
+
 def _scale_for(sm: "SemanticMap") -> int:
-    longest = max(sm.map.width, sm.map.height)
+    x0, y0, x1, y1 = known_box(sm.map.occupancy != -1, 1, 0)
+    longest = max(x1 - x0, y1 - y0, 1)
     return max(1, min(6, int(math.ceil(1400 / longest))))
 
 
@@ -57,6 +65,20 @@ class _Canvas:
         self.sm, self.s = sm, scale
         self.font = max(0.35, 0.3 * scale) if scale > 1 else 0.4
         self.thick = max(1, scale // 2)
+        known = sm.map.occupancy != -1
+        x0, y0, x1, y1 = known_box(known, scale, 0)
+        margin = min(MARGIN_M / sm.map.resolution * scale, 0.05 * max(x1 - x0, y1 - y0))
+        self.frame = known_box(known, scale, max(12, int(round(margin))))
+
+    def placer(self) -> LabelPlacer:
+        """A fresh label placer for one picture, inside the crop."""
+        return LabelPlacer(self.frame)
+
+    def finish(self, img, title: str, labels: LabelPlacer) -> np.ndarray:
+        """Draw the labels, crop, add the strip (title, legend, scale bar, axes)."""
+        labels.draw(img)
+        return finish(img, self.frame, self.sm.map.resolution / self.s, title, labels.legend,
+                      size=min(0.8, max(0.45, (self.frame[2] - self.frame[0]) / 1600)))
 
     def px(self, x: float, y: float) -> tuple[int, int]:
         m = self.sm.map
@@ -65,14 +87,6 @@ class _Canvas:
         row = (m.height - (y - oy) / m.resolution) * self.s
         return int(round(col)), int(round(row))
 
-    def text(self, img, text: str, xy: tuple[int, int], colour=(0, 0, 0), size: float | None = None):
-        size = size or self.font
-        (w, h), _ = cv2.getTextSize(text, _FONT, size, 1)
-        org = (xy[0] - w // 2, xy[1] + h // 2)
-        for dx, dy in ((-1, -1), (-1, 1), (1, -1), (1, 1), (0, 1), (1, 0), (0, -1), (-1, 0)):
-            cv2.putText(img, text, (org[0] + dx, org[1] + dy), _FONT, size, (255, 255, 255), 1,
-                        cv2.LINE_AA)
-        cv2.putText(img, text, org, _FONT, size, colour, 1, cv2.LINE_AA)
 
 
 def draw_areas(sm: "SemanticMap", scale: int = 1) -> np.ndarray:
@@ -93,14 +107,14 @@ def draw_areas(sm: "SemanticMap", scale: int = 1) -> np.ndarray:
     return img
 
 
-def _area_names(c: _Canvas, img) -> None:
+def _area_names(c: _Canvas, labels: LabelPlacer) -> None:
     sm = c.sm
     for a in sm.tags.areas:
         nid = sm.dynamic_node(a.name)
         if nid is None:
             continue
         n = sm.topology.nodes[nid]
-        c.text(img, a.name, c.px(n["x"], n["y"] + 0.6), (60, 0, 60), c.font * 1.3)
+        labels.place(a.name, c.px(n["x"], n["y"] + 0.6), (60, 0, 60), c.font * 1.3)
 
 
 def _cells(c: _Canvas, img) -> None:
@@ -126,7 +140,8 @@ def _door_edges(c: _Canvas, img) -> None:
                 cv2.line(img, c.px(xa, ya), c.px(xb, yb), (200, 0, 200), c.thick + 1)
 
 
-def _objects(c: _Canvas, img, names: bool = True) -> None:
+def _objects(c: _Canvas, img, labels: LabelPlacer | None = None) -> None:
+    """The objects' footprints and facing ticks; their names when given a placer."""
     sm = c.sm
     for o in sm.tags.objects:
         fp = sm.footprints[o.name]
@@ -140,11 +155,12 @@ def _objects(c: _Canvas, img, names: bool = True) -> None:
         # a tick showing which way it faces
         fx, fy = o.x + math.cos(o.theta) * (o.size[1] / 2 + 0.2), o.y + math.sin(o.theta) * (o.size[1] / 2 + 0.2)
         cv2.line(img, c.px(o.x, o.y), c.px(fx, fy), (140, 60, 0), 1)
-        if names:
-            c.text(img, o.name, c.px(o.x, o.y - o.size[1] / 2 - 0.25), (120, 40, 0), c.font * 0.8)
+        if labels is not None:
+            labels.place(o.name, c.px(o.x, o.y - o.size[1] / 2 - 0.25), (120, 40, 0), c.font * 0.8)
 
 
-def _topology(c: _Canvas, img) -> None:
+def _topology(c: _Canvas, img, labels: LabelPlacer | None = None) -> None:
+    """The graph: edges, then nodes (labels placed later keep off the nodes)."""
     g = c.sm.topology
     for u, v, a in g.edges(data=True):
         pu, pv = g.nodes[u], g.nodes[v]
@@ -159,24 +175,60 @@ def _topology(c: _Canvas, img) -> None:
         else:
             cv2.circle(img, p, rad, (0, 140, 255), -1, cv2.LINE_AA)
         cv2.circle(img, p, rad + (2 if a["kind"] == "dynamic" else 0), (0, 0, 0), 1, cv2.LINE_AA)
+        if labels is not None:
+            labels.avoid(p, rad + 2)
 
 
-def _route(c: _Canvas, img, route: "Route") -> None:
+def overview(c: _Canvas, base: np.ndarray) -> tuple[np.ndarray, LabelPlacer]:
+    """The overview on the whole canvas, its labels placed but not drawn yet."""
+    over, labels = base.copy(), c.placer()
+    _cells(c, over)
+    _door_edges(c, over)
+    _topology(c, over, labels)
+    _area_names(c, labels)
+    _objects(c, over, labels)
+    return over, labels
+
+
+def render_tour(sm: "SemanticMap", trail, out, scale: int | None = None) -> Path:
+    """The overview with a robot's path (green, ``trail``: (x, y) in metres) and where it
+    ended (red), cropped, with the scale bar and axes, written to ``out``.
+
+    Raises:
+        MapError: the file cannot be written.
+    """
+    c = _Canvas(sm, scale or _scale_for(sm))
+    img, labels = overview(c, draw_areas(sm, c.s))
+    pts = np.array([c.px(x, y) for x, y in trail], np.int32)
+    if len(pts) > 1:
+        cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, (40, 170, 40), c.thick + 1, cv2.LINE_AA)
+    if len(pts):
+        cv2.circle(img, tuple(int(v) for v in pts[-1]), 3 * c.s + 2, (30, 30, 220), -1, cv2.LINE_AA)
+    length = float(np.hypot(*np.diff(np.asarray(trail, float), axis=0).T).sum()) if len(pts) > 1 else 0.0
+    out = Path(out)
+    if not cv2.imwrite(str(out), c.finish(img, f"the robot's path: {length:.1f} m (green), "
+                                              "where it ended (red)", labels)):
+        raise MapError(f"render: cannot write {out}")
+    return out
+
+
+def _route(c: _Canvas, img, route: "Route", labels: LabelPlacer) -> str:
+    """The route's path (whatever the planner returns) and its numbered waypoints; the
+    numbers are placed after every other label, off them.  Returns the picture's title."""
     pts = np.array([c.px(x, y) for x, y in route.path], np.int32)
     if len(pts) > 1:
         cv2.polylines(img, [pts], False, (0, 170, 0), c.thick + 2, cv2.LINE_AA)
-    for k, w in enumerate(route.waypoints):
-        p = c.px(w.pose[0], w.pose[1])
-        cv2.circle(img, p, max(4, 2 * c.s + 2), (0, 120, 0), -1, cv2.LINE_AA)
-        c.text(img, str(k), (p[0], p[1] - 4 * c.s - 6), (0, 100, 0), c.font)
-    if route.waypoints:
-        a, b = route.waypoints[0].name, route.waypoints[-1].name
-        c.text(img, f"route {a} -> {b}: {route.length:.1f} m", (img.shape[1] // 2, 12 + 4 * c.s),
-               (0, 100, 0), c.font * 1.2)
-
-
-def _legend(c: _Canvas, img, title: str) -> None:
-    c.text(img, title, (img.shape[1] // 2, img.shape[0] - 8 - 3 * c.s), (40, 40, 40), c.font)
+    rad = max(4, 2 * c.s + 2)
+    marks = [c.px(w.pose[0], w.pose[1]) for w in route.waypoints]
+    for p in marks:
+        cv2.circle(img, p, rad, (0, 120, 0), -1, cv2.LINE_AA)
+        labels.avoid(p, rad)
+    for k, p in enumerate(marks):
+        labels.place(str(k), p, (0, 100, 0), c.font)  # beside its marker, off the labels
+    if not route.waypoints:
+        return "route: no waypoints"
+    a, b = route.waypoints[0].name, route.waypoints[-1].name
+    return f"route {a} -> {b}: {route.length:.1f} m, waypoints numbered from 0"
 
 
 def render(sm: "SemanticMap", out_dir, route: "Route | None" = None, *, scale: int | None = None) -> list[Path]:
@@ -206,36 +258,29 @@ def render(sm: "SemanticMap", out_dir, route: "Route | None" = None, *, scale: i
             raise MapError(f"render: cannot write {p}")
         written.append(p)
 
-    areas = base.copy()
-    _area_names(c, areas)
-    _legend(c, areas, f"{len(sm.tags.areas)} areas; {sm.map.width}x{sm.map.height} px at {res} m/px")
-    save("areas.png", areas)
+    areas, labels = base.copy(), c.placer()
+    _area_names(c, labels)
+    save("areas.png", c.finish(areas, f"{len(sm.tags.areas)} areas; {sm.map.width}x{sm.map.height} px "
+                                      f"at {res} m/px", labels))
 
-    cells = base.copy()
+    cells, labels = base.copy(), c.placer()
     _cells(c, cells)
-    _objects(c, cells)
+    _objects(c, cells, labels)
     _door_edges(c, cells)
-    _legend(c, cells, f"{len(sm.cells.cells)} cells, x_min {g.x_min:.2f} m, y_min {g.y_min:.2f} m; "
-                      f"{len(sm.tags.objects)} objects")
-    save("cells.png", cells)
+    save("cells.png", c.finish(cells, f"{len(sm.cells.cells)} cells, x_min {g.x_min:.2f} m, y_min {g.y_min:.2f} m; "
+                                      f"{len(sm.tags.objects)} objects", labels))
 
-    topo = base.copy()
-    _objects(c, topo, names=False)
-    _topology(c, topo)
-    _area_names(c, topo)
-    _legend(c, topo, f"{sm.topology.number_of_nodes()} nodes, {sm.topology.number_of_edges()} edges")
-    save("topology.png", topo)
+    topo, labels = base.copy(), c.placer()
+    _objects(c, topo)
+    _topology(c, topo, labels)
+    _area_names(c, labels)
+    save("topology.png", c.finish(topo, f"{sm.topology.number_of_nodes()} nodes, "
+                                        f"{sm.topology.number_of_edges()} edges", labels))
 
-    over = base.copy()
-    _cells(c, over)
-    _objects(c, over)
-    _door_edges(c, over)
-    _topology(c, over)
-    _area_names(c, over)
-    save("overview.png", over)
+    over, labels = overview(c, base)
+    save("overview.png", c.finish(over.copy(), "the semantic map: areas, cells, objects, topology", labels))
 
     if route is not None:
-        r = over.copy()
-        _route(c, r, route)
-        save("route.png", r)
+        title = _route(c, over, route, labels)
+        save("route.png", c.finish(over, title, labels))
     return written

@@ -65,12 +65,14 @@ def _value_text(value: Any) -> str:
     return to_text(value)
 
 
-def _source_text(r: Any) -> str:
+def _source_text(r: Any, name: str) -> str:
+    """``own`` when the value is set on ``name`` itself (the instance, or the class shown),
+    else ``from C``: the same source ``--json`` gives."""
     from ontology.taxonomy import SourceKind
 
-    if r.kind is SourceKind.INSTANCE:
+    if r.kind is SourceKind.INSTANCE or r.source == name:
         return "own"
-    return "own" if r.distance == 0 and r.source else f"from {r.source}"
+    return f"from {r.source}"
 
 
 def _edit(args: argparse.Namespace, apply: Any, touched: list[str], message: str) -> int:
@@ -157,7 +159,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(f"descendants: {len(tax.descendants(cls))}")
     print("properties:" + ("" if props else " -"))
     for r in props:
-        print(f"  {r.key} = {_value_text(resolution_value(r))}  ({_source_text(r)})")
+        print(f"  {r.key} = {_value_text(resolution_value(r))}  ({_source_text(r, cls)})")
     return 0
 
 
@@ -175,7 +177,7 @@ def cmd_props(args: argparse.Namespace) -> int:
         print_json([resolution_json(r) for r in props])
     else:
         for r in props:
-            print(f"{r.key} = {_value_text(resolution_value(r))}  ({_source_text(r)})")
+            print(f"{r.key} = {_value_text(resolution_value(r))}  ({_source_text(r, args.name)})")
     return 0 if props else 1
 
 
@@ -349,6 +351,10 @@ def cmd_export(args: argparse.Namespace) -> int:
     from ontology.semweb import FORMATS, export_graph
 
     fmt = args.format
+    if args.file == "-":  # standard output, as the usage says
+        sys.stdout.buffer.write(_graph(args).serialize(format=FORMATS[fmt or "ttl"], encoding="utf-8"))
+        sys.stdout.flush()
+        return 0
     if fmt is None:
         fmt = Path(args.file).suffix.lstrip(".").lower()
         fmt = {"owl": "xml", "rdf": "xml", "turtle": "ttl"}.get(fmt, fmt)
@@ -428,5 +434,5 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser("export", help="write the taxonomy and the world's facts as RDF")
     add_world_option(p)
     p.add_argument("--format", choices=EXPORT_FORMATS, default=None, help="ttl, xml (RDF/XML) or nt")
-    p.add_argument("file", metavar="FILE")
+    p.add_argument("file", metavar="FILE", help="the file to write ('-': standard output, Turtle unless --format)")
     p.set_defaults(func=cmd_export)
