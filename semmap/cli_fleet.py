@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from semmap.cli_common import add_world_option, open_world, print_json, world_path
+from semmap.cli_common import add_world_option, number_in, open_world, print_json, world_path
 
 # semmap.sync (rdflib, the KB) is imported when a command runs, not here.
 
@@ -39,14 +39,7 @@ _PREFIXES = {
 }
 
 
-def _period(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a period is a number of seconds, got {text!r}") from None
-    if not 0.05 <= value <= 86400:
-        raise argparse.ArgumentTypeError(f"a period is 0.05 .. 86400 seconds, got {value:g}")
-    return value
+_period = number_in(float, 0.05, 86400, "a period is a number of seconds,")
 
 
 def add_store_options(p: argparse.ArgumentParser, *, session: bool = False) -> None:

@@ -16,9 +16,8 @@ import argparse
 import json
 import os
 import shutil
-import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterable
+from typing import TYPE_CHECKING
 
 from kb.store import WorldKB
 from kb.terms import Var, term
@@ -33,12 +32,14 @@ if TYPE_CHECKING:
 __all__ = ["register", "init_example", "write_world_map", "update_world_map", "load_world_map",
            "EXAMPLES_DIR", "ARTEFACTS"]
 
-EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "examples"
-"""Where the bundled examples live (``examples/office``, ``examples/home``)."""
+EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
+"""Where the bundled examples live: package data (``semmap/examples/office`` with ``frames/``, ``.../home``)."""
 
-ARTEFACTS = ("map.yaml", "map.pgm", "tags.yaml", "cellmap.json", "topology.graphml",
-             "rooms.png", "rooms.json")
-"""The files a build writes into the world folder."""
+ARTEFACTS = ("map.pgm", "map.png", "map.bmp", "map.jpg", "map.jpeg", "map.tif", "map.tiff",
+             "map.yaml", "tags.yaml", "cellmap.json", "topology.graphml", "rooms.png",
+             "rooms.json")
+"""The files a build writes into the world folder (the map's image keeps its own format:
+one of the ``map.*`` names); the image before the yaml that names it."""
 
 
 def _stage(sm: SemanticMap, tags_text: str, staging: Path) -> None:
@@ -49,7 +50,7 @@ def _stage(sm: SemanticMap, tags_text: str, staging: Path) -> None:
     from mapping.occupancy import MapError, save_map
     from mapping.topology import write_graphml
 
-    save_map(sm.map, staging / "map.yaml", image_name="map.pgm")
+    save_map(sm.map, staging / "map.yaml", image_name="map.pgm")  # keeps the original image
     (staging / "tags.yaml").write_text(tags_text, encoding="utf-8")
     (staging / "cellmap.json").write_text(cell_map_json(sm.cells, sm.map), encoding="utf-8")
     write_graphml(sm.topology, staging / "topology.graphml")
@@ -62,22 +63,14 @@ def _stage(sm: SemanticMap, tags_text: str, staging: Path) -> None:
         json.dumps({str(i + 1): n for i, n in enumerate(sm.rooms.names)}, indent=1), encoding="utf-8")
 
 
-def _publish(staging: Path, world: Path, names: Iterable[str]) -> None:
-    for name in names:
-        src = staging / name
-        if src.exists():
-            with open(src, "rb") as fh:
-                os.fsync(fh.fileno())
-            os.replace(src, world / name)
-
-
 def write_world_map(kb, sm: SemanticMap, tags_text: str | None = None) -> int:
-    """Store a built semantic map in an open world: artefacts and facts.
+    """Store a built semantic map in an open world: artefacts and facts, as one step.
 
-    The artefacts are written to a temporary folder inside the world first; the facts
-    replace the world's mapping facts in one transaction and the snapshot is saved; only
-    then do the files move into place.  If anything fails before that, the world folder
-    is left as it was.
+    The artefacts are written to a staging folder inside the world first; the facts
+    replace the world's mapping facts in one transaction whose journal record also
+    publishes the staged files (:meth:`kb.store.WorldKB.transaction`): a crash before
+    it leaves the world as it was, one after it is finished when the world next opens.
+    Then the snapshot is saved.
 
     Args:
         kb: the open :class:`kb.store.WorldKB`.
@@ -91,16 +84,16 @@ def write_world_map(kb, sm: SemanticMap, tags_text: str | None = None) -> int:
     from mapping.tags import dump_tags
 
     world = Path(kb.path)
-    staging = Path(tempfile.mkdtemp(prefix=".build-", dir=str(world)))
+    staging = kb.staging_folder("build")
     try:
         _stage(sm, tags_text if tags_text is not None else dump_tags(sm.tags), staging)
-        with kb.transaction():
-            n = store_world_map(kb, sm)
-            n += _type_areas(kb, world, sm)
-        kb.save()
-        _publish(staging, world, ARTEFACTS)
-    finally:
+    except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
+        raise
+    with kb.transaction(publish=staging):  # removes the folder when it fails
+        n = store_world_map(kb, sm)
+        n += _type_areas(kb, world, sm)
+    kb.save()
     return n
 
 
@@ -132,14 +125,16 @@ def update_world_map(kb, update: Update) -> None:
     from mapping.facts import apply_update
     from mapping.tags import dump_tags
 
-    world = Path(kb.path)
-    staging = Path(tempfile.mkdtemp(prefix=".update-", dir=str(world)))
+    staging = kb.staging_folder("update")
     try:
         _stage(update.map, dump_tags(update.map.tags), staging)
-        apply_update(kb, update)
-        _publish(staging, world, [a for a in ARTEFACTS if a not in ("map.yaml", "map.pgm")])
-    finally:
+        for name in ("map.yaml", "map.pgm"):  # the map itself does not change
+            (staging / name).unlink(missing_ok=True)
+    except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
+        raise
+    with kb.transaction(publish=staging):  # inside an open transaction: published with it
+        apply_update(kb, update)
 
 
 def load_world_map(world: Path, known_types=None, progress=None) -> SemanticMap:
@@ -183,18 +178,70 @@ def cmd_build(args: argparse.Namespace) -> int:
     from mapping.tags import load_tags
 
     world = world_path(args)
-    known = _known_types(world) if world.is_dir() else None
     m = load_map(args.map)
-    tags_path = Path(args.tags)
-    tags = load_tags(tags_path, known)
-    tags_text = tags_path.read_text(encoding="utf-8")
-    with open_world(args) as kb:  # a missing or locked world is said before the map is built
-        sm = build_world_map(m, tags, robot_radius=args.robot_radius, progress=terminal_progress())
-        n = write_world_map(kb, sm, tags_text)
-    print(f"built {world}: {len(tags.areas)} areas, {len(tags.objects)} objects, "
-          f"{len(sm.cells.cells)} cells ({sm.grid.x_min:.2f} x {sm.grid.y_min:.2f} m minimum), "
-          f"{sm.topology.number_of_nodes()} topological nodes, {n} facts")
+    created = _create_missing_world(world)
+    try:
+        tags_path = Path(args.tags)
+        tags = load_tags(tags_path, _known_types(world) if world.is_dir() else None)
+        tags_text = tags_path.read_text(encoding="utf-8")
+        with open_world(args) as kb:  # a locked world is said before the map is built
+            sm = build_world_map(m, tags, robot_radius=args.robot_radius, progress=terminal_progress())
+            n = write_world_map(kb, sm, tags_text)
+    except BaseException:
+        if created:  # the folder did not exist: leave none behind
+            shutil.rmtree(world, ignore_errors=True)
+        raise
+    if created:
+        print(f"created world {world} (there was none; `semmap init -w {world}` does the same)")
+    _print_build(world, sm, n, as_json=args.json)
     return 0
+
+
+def _print_build(world: Path, sm: SemanticMap, n_facts: int, *, as_json: bool) -> None:
+    """The build's warnings on stderr, then its summary line (or, with ``--json``, the
+    whole report as one JSON document) on stdout.  Empty areas are not counted."""
+    import sys
+
+    report = sm.report
+    for w in report.warnings:
+        print(f"warning: {w.message}", file=sys.stderr)
+    empty = len(report.areas) - report.non_empty
+    if as_json:
+        doc = {"world": str(world), **report.to_json(), "objects": len(sm.tags.objects),
+               "cells": len(sm.cells.cells), "topological_nodes": sm.topology.number_of_nodes(),
+               "facts": n_facts}
+        print(json.dumps(doc, ensure_ascii=False))
+        return
+    print(f"built {world}: {report.non_empty} areas{f' ({empty} empty)' if empty else ''}, "
+          f"{len(sm.tags.objects)} objects, {len(sm.cells.cells)} cells "
+          f"({sm.grid.x_min:.2f} x {sm.grid.y_min:.2f} m minimum), "
+          f"{sm.topology.number_of_nodes()} topological nodes, {n_facts} facts"
+          f"{_count(len(report.warnings), 'warning') if report.warnings else ''}")
+
+
+def _count(n: int, word: str) -> str:
+    return f", {n} {word}{'' if n == 1 else 's'}"
+
+
+def _create_missing_world(world: Path) -> bool:
+    """Make ``world`` a new, empty world with its copy of the taxonomy when there is no
+    folder there; True when it did."""
+    if world.exists():
+        return False
+    with WorldKB.open(world, create=True) as kb:
+        _sync_domain(kb, world)
+        kb.save()
+    return True
+
+
+def _sync_domain(kb, world: Path) -> None:
+    """Give the world its copy of the taxonomy and the domain facts (when the ontology part is there)."""
+    try:
+        from ontology.bridge import sync_domain  # type: ignore
+        from ontology.taxonomy import load_world_taxonomy  # type: ignore
+    except ImportError:
+        return
+    sync_domain(kb, load_world_taxonomy(world))
 
 
 def _target(text: str):
@@ -247,13 +294,7 @@ def init_example(world_path: str | os.PathLike, name: str) -> None:
 
     world = Path(world_path)
     with WorldKB.open(world, create=True) as kb:
-        try:
-            from ontology.bridge import sync_domain  # type: ignore
-            from ontology.taxonomy import load_world_taxonomy  # type: ignore
-        except ImportError:
-            pass
-        else:
-            sync_domain(kb, load_world_taxonomy(world))
+        _sync_domain(kb, world)
         tags = load_tags(src / "tags.yaml", _known_types(world))
         sm = build_world_map(load_map(src / "map.yaml"), tags)
         write_world_map(kb, sm, (src / "tags.yaml").read_text(encoding="utf-8"))
@@ -270,6 +311,8 @@ def register(subparsers) -> None:
     p.add_argument("tags", metavar="TAGS.yaml", help="the area and object tags")
     p.add_argument("--robot-radius", type=float, default=0.2, metavar="M",
                    help="robot radius in metres for free space (default 0.2)")
+    p.add_argument("--json", action="store_true",
+                   help="print the build report (areas with their m², warnings) as JSON")
     p.set_defaults(func=cmd_build)
 
     p = subparsers.add_parser("render", help="draw the semantic map (PNGs)")

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, TextIO
 
 from kb.errors import SemmapError
-from semmap.cli_common import add_world_option, open_world, world_path
+from semmap.cli_common import SCRIPT_GOAL_SECONDS, add_goal_options, add_world_option, open_world, world_path
 
 __all__ = ["register", "cmd_run", "cmd_demo", "run_script", "script_lines", "DemoError", "draw_tour"]
 
@@ -83,35 +83,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     lines: Iterable[str] = script_lines(args.script) if args.script == "-" else list(script_lines(args.script))
     with open_world(args) as kb:
         session = RobotSession(kb, plan=plan, seed=getattr(args, "seed", 0) or 0)
+        session.query_timeout = getattr(args, "timeout", None)
         run_script(session, lines, as_json=args.json)
     return 0
 
 
 def draw_tour(sm, trail, out: Path, scale: int = 2) -> Path:
-    """The overview with the robot's path (green) and where it ended (red)."""
-    import cv2
-    import numpy as np
-    from mapping.render import render
-    tmp = out.parent / (out.stem + ".parts")
-    render(sm, tmp, scale=scale)
-    img = cv2.imread(str(tmp / "overview.png"))
-    shutil.rmtree(tmp, ignore_errors=True)
-    if img is None:
-        raise DemoError(f"cannot draw {out}")
-    m = sm.map
-
-    def px(x: float, y: float) -> tuple[int, int]:
-        r, c = m.world_to_pixel(x, y)
-        return int((c + 0.5) * scale), int((r + 0.5) * scale)
-
-    pts = np.array([px(x, y) for x, y in trail], np.int32)
-    if len(pts) > 1:
-        cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, (40, 170, 40), max(1, scale), cv2.LINE_AA)
-    if len(pts):
-        cv2.circle(img, tuple(int(v) for v in pts[-1]), 4 * scale, (30, 30, 220), -1)
-    if not cv2.imwrite(str(out), img):
-        raise DemoError(f"cannot write {out}")
-    return out
+    """The overview with the robot's path (green) and where it ended (red), cropped, with a
+    scale bar and the map frame's axes (:func:`mapping.render.render_tour`)."""
+    from mapping.occupancy import MapError
+    from mapping.render import render_tour
+    try:
+        return render_tour(sm, trail, out, scale)
+    except MapError as e:
+        raise DemoError(str(e)) from None
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -173,6 +158,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument("--plan", metavar="P.pnml", help="the Petri Net Plan (default: the bundled acquisition plan)")
     run.add_argument("--no-robot", action="store_true", help="only report what would be done (no simulated robot)")
     run.add_argument("--seed", type=int, default=0, help="seed of the simulated sensors (default 0)")
+    add_goal_options(run, unsafe=False, default_timeout=SCRIPT_GOAL_SECONDS)  # for its `?-` lines
     run.set_defaults(func=cmd_run)
 
     p = subparsers.add_parser("demo", help="the main job: a tour of the office example on the simulated robot")

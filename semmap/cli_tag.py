@@ -205,6 +205,11 @@ def cmd_tag(args: argparse.Namespace) -> int:
         result, depth, camera = _detect(args, mount)
         if result.dot is None:
             raise PerceptionError(result.message())
+        if not args.background and result.candidates > 1:
+            # without the scene before the dot, a lamp or a window is as good a dot as the dot
+            raise PerceptionError(f"{result.candidates} dot-coloured spots in {args.rgb} and no --background "
+                                  "frames to tell the laser dot from lights and windows: give 3-5 "
+                                  "--background frames of the same view without the dot")
         size = tax.class_size(cls)
         seg = segment_surface(depth, (result.dot.u, result.dot.v), camera, size=size,
                               up=tuple(mount.up_in_optical()))

@@ -18,7 +18,7 @@ import signal
 import sys
 import threading
 
-from semmap.cli_common import add_world_option, world_path
+from semmap.cli_common import add_world_option, number_in, world_path
 
 # semmap.web (cv2, numpy) is imported by cmd_serve, not here: `semmap query` and
 # `semmap --help` build this module's parser too.
@@ -26,14 +26,7 @@ from semmap.cli_common import add_world_option, world_path
 __all__ = ["register", "cmd_serve"]
 
 
-def _port(text: str) -> int:
-    try:
-        port = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {text!r}") from None
-    if not 0 <= port <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {port}")
-    return port
+_port = number_in(int, 0, 65535, "a port is a number")
 
 
 def _interrupt(signum, frame) -> None:

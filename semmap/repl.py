@@ -11,6 +11,9 @@ plain-language commands for the robot.
 - Tab completes predicate names and the atoms of the world; the history is
   kept across sessions (``~/.semmap_history`` unless told otherwise).
 - ``halt.``, ``:quit`` or end of input leaves.
+- goals run in SWI-Prolog's ``library(sandbox)`` (``semmap repl --unsafe`` for the full
+  toplevel); ``assertz/1`` and ``retract/1`` of world facts are journaled at once;
+  Ctrl-C stops a running goal, ``--timeout S`` stops one after S seconds.
 """
 
 from __future__ import annotations
@@ -62,8 +65,11 @@ class Repl:
     """A toplevel over one world; ``feed`` lines, read what it prints."""
 
     def __init__(self, kb: WorldKB, out: TextIO | None = None, ask_more: Callable[[], str] | None = None,
-                 plain: Callable[[str], str] | None = None):
+                 plain: Callable[[str], str] | None = None, *, safe: bool = True,
+                 timeout: float | None = None):
         self.kb = kb
+        self.safe = safe  # goals checked by SWI-Prolog's library(sandbox) (kb/sandbox.py)
+        self.timeout = timeout
         self.out = out if out is not None else sys.stdout  # as it is now, not at import
         self.ask_more = ask_more
         if plain is None and _robot_records_at_start(kb):
@@ -109,7 +115,7 @@ class Repl:
         if goal.rstrip(".").strip() == "halt":
             return False
         from semmap.cli_common import format_answer
-        answers = self.kb.iter_text(goal)
+        answers = self.kb.iter_text(goal, safe=self.safe, timeout=self.timeout)
         try:
             current = next(answers, None)
             if current is None:
@@ -131,6 +137,8 @@ class Repl:
                 current = following
         except SemmapError as e:
             print(f"error: {e}", file=self.out)
+        except KeyboardInterrupt:  # Ctrl-C stopped the goal, as in swipl
+            print("% Execution Aborted", file=self.out)
         finally:
             answers.close()
         return True
@@ -181,16 +189,18 @@ def _save_history(readline: object, history: Path) -> None:
         pass
 
 
-def run_repl(kb: WorldKB, history: str | None = None, stdin: TextIO | None = None) -> int:
+def run_repl(kb: WorldKB, history: str | None = None, stdin: TextIO | None = None, *,
+             safe: bool = True, timeout: float | None = None) -> int:
     """Run the session until ``halt.`` or end of input (default: ``sys.stdin`` as it is at the
-    call); exit status 0."""
+    call); exit status 0.  Goals run in SWI-Prolog's sandbox unless ``safe`` is false, each
+    stopped after ``timeout`` seconds when given."""
     stdin = stdin if stdin is not None else sys.stdin
     interactive = stdin.isatty()
     if interactive:
         path = Path(history or os.environ.get("SEMMAP_HISTORY") or Path.home() / ".semmap_history")
         _setup_readline(kb, path)
         print(f"semmap world {kb.path} -- ':help' for help, 'halt.' to leave")
-    repl = Repl(kb, ask_more=(lambda: input()) if interactive else None)
+    repl = Repl(kb, ask_more=(lambda: input()) if interactive else None, safe=safe, timeout=timeout)
     while True:
         try:
             line = input(repl.prompt) if interactive else stdin.readline()

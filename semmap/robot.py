@@ -34,7 +34,7 @@ import re
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from grammars.frames import Frame, FrameName, ParseError
 from grammars.parser import Context, Parser, default_parser
@@ -44,10 +44,13 @@ from kb.grounding import ground, ground_phrase, normalise_phrase, symbol_phrase
 from kb.terms import Compound, Var, term
 from mapping.build import SemanticMap, add_object, build_world_map
 from mapping.occupancy import MapError
-from mapping.planning import NoRouteError
+from mapping.planning import NoRouteError, plan_route
 from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
+from semmap.questions import about_the_map
+from semmap.placego import drive_over_places, with_place_route
+from semmap.pnpexec import SAYS, after_action, look_for_person, person_lost, preempted, schedule
 from sim.robot import DotObservation, SimError, SimRobot, load_scene
 
 __all__ = ["RobotError", "Signature", "RobotExecutor", "RobotSession", "world_semantic_map",
@@ -57,7 +60,8 @@ GREETING = "Hello! I am ready: tell me where to go, or say 'follow me' and show 
 
 STAGE_HELP = ("stage directions: [walks to TARGET] (the user walks there; a following robot "
               "follows), [points at OBJECT] (the user points the laser at a scene object), "
-              "[moves OBJECT to TARGET] (someone carries a scene object elsewhere); TARGET is an "
+              "[moves OBJECT to TARGET] (someone carries a scene object elsewhere), [says \"TEXT\" after N m] "
+              "(the user says TEXT once the robot has driven N m of its next drive); TARGET is an "
               "area, an object or X,Y")
 
 _MOVED = re.compile(r"^(?P<theme>.+?)\s+(?:is|are|'s)\s+now\s+(?P<loc>(?:in|at|inside|into)\s+.+?)\s*[.!]?$",
@@ -275,9 +279,10 @@ class RobotSession:
         self.kb = kb
         self.world = Path(kb.path)
         self.sm = world_semantic_map(kb)
+        # every file read (a bad one is an error) before anything is written
+        objs = list(scene) if scene is not None else list(load_scene(self.world / "scene.yaml"))
         self.home = self._home_pose(record=record_start)
         start = self._pose_fact("robot_pose") or self.home
-        objs = list(scene) if scene is not None else list(load_scene(self.world / "scene.yaml"))
         try:
             self.sim = SimRobot(self.sm, start, objs, seed=seed)
         except SimError:
@@ -291,12 +296,18 @@ class RobotSession:
         self.run = PlanRun(plan or default_plan())
         self.parser = _StateParser(parser or default_parser(), self)
         self.dialogue = Dialogue(kb, RobotExecutor(self), self.parser)  # type: ignore[arg-type]
+        self.dialogue.routes = self._question_route  # "how far is the lab?", "how do I get to ...?"
         self.observation: DotObservation | None = None
         self.signature: Signature | None = None
         self.following = False
         self._payload: dict[str, Any] = {}
         self.log: list[Turn] = []
         self._started = False
+        self.place_route: dict | None = None  # the ANG route of the last go-to (semmap/placego.py)
+        self.scheduled: str | None = None  # said while the next drive runs (semmap/pnpexec.py)
+        self.queued: str | None = None  # said while an action that cannot be interrupted ran
+        self.on_goal: Callable[[tuple[float, ...]], None] | None = None
+        """Called with each go-to goal (x, y, theta, map frame) the route reaches."""
 
     # -- poses in the KB
     def _pose_fact(self, name: str) -> tuple[float, float, float] | None:
@@ -384,13 +395,14 @@ class RobotSession:
             self.command(Condition.NO)
             lead = "(I stop tagging.) "
         self.dialogue.pending = None
+        self.place_route = None
         name = self._name(symbol)
         a = self.kb.query_one(term("position", symbol, Var("P")))
         if a is None:
             reply = f"I do not know where {name} is."
         else:
             reply = self.command(Condition.GO_TO_PLACE, target=name, pose=a["P"], symbol=symbol)
-        turn = Turn(f"go to {name}", action=GAction.GO_TO.value, reply=lead + reply)
+        turn = with_place_route(self, Turn(f"go to {name}", action=GAction.GO_TO.value, reply=lead + reply))
         self._save_pose()
         self.log.append(turn)
         return turn
@@ -417,6 +429,7 @@ class RobotSession:
         said = []
         for place in self.run.entered(t):
             said.append(self._enter(place))
+        said.append(after_action(self))
         self._save_pose()
         return " ".join(s for s in said if s)
 
@@ -440,14 +453,17 @@ class RobotSession:
                 from semmap.behaviour import BehaviourError
                 raise BehaviourError(f"{self.run.net.source}: the plan runs in a loop without waiting "
                                      f"(last place {p.name})")
+            if not self.run.marking.get(p.id):
+                continue  # an interrupt took its token meanwhile
             ok, text = self._perform(p)
             if text:
                 said.append(text)
-            if p.ends:
-                cond = Condition.DONE if ok or self.run.enabled(Condition.FAILED, p) is None else Condition.FAILED
-                t = self.run.fire(cond, p)
+            if p.ends:  # Done / A.end, Failed / A.fail, or a sensing action's + / - branch
+                t = self.run.finish(p, ok)
                 if t is not None:
                     todo.extend(self.run.entered(t))
+            for t in self.run.starts():  # A.start transitions the executor fires itself
+                todo.extend(self.run.entered(t))
         return " ".join(said)
 
     def _perform(self, p: Place) -> tuple[bool, str]:
@@ -477,6 +493,8 @@ class RobotSession:
             return True, ""
         if a is Action.FOLLOW_PERSON:
             return True, self._start_following()
+        if a is Action.LOOK_FOR_PERSON:
+            return look_for_person(self)
         if a in _TURNS:
             angle, text = _TURNS[a]
             self.sim.turn(angle)
@@ -515,15 +533,28 @@ class RobotSession:
     def _drive(self, pose: Any, target: str) -> tuple[bool, str]:
         if not (isinstance(pose, Compound) and pose.arity >= 2):
             return False, f"I do not know where {target} is."
+        over_places = drive_over_places(self, pose, target, self._payload.get("symbol") or self._symbol_of(target))
+        if over_places is not None:  # the world's place graph holds the target: paper 001's go-to
+            self._save_pose()
+            return over_places
         goal = tuple(float(v) for v in pose.args[:3])
         try:
             route = self.sim.go_to(goal)
         except (NoRouteError, SimError) as exc:
             return False, f"I cannot get to {target}: {exc}."
+        if self.sim.halted:  # the user spoke while the robot drove
+            return preempted(self, target, lambda: self._drive(pose, target))
+        if self.on_goal is not None:  # a real robot's navigation takes the goal (semmap ros)
+            self.on_goal(goal)
         self._save_pose()
         syms = ground_phrase(self.kb, target).symbols if target.startswith("the ") else []
         prep = "in" if len(syms) == 1 and self.sm.tags.area(syms[0]) is not None else "at"
         return True, f"I am {prep} {target} ({route.length:.1f} m)."
+
+    def _symbol_of(self, phrase: str) -> str | None:
+        """The one symbol ``phrase`` (as :meth:`_name` says it) grounds to, or None."""
+        syms = ground_phrase(self.kb, phrase).symbols if phrase and phrase != "home" else []
+        return syms[0] if len(syms) == 1 else None
 
     def _inspect_answer(self, pay: dict) -> str:
         sym, state, name = pay.get("symbol"), str(pay.get("state") or ""), str(pay.get("target") or "it")
@@ -645,7 +676,8 @@ class RobotSession:
         The plan is started first (see :meth:`start`) if it has not been."""
         if not self._started:
             self.start()
-        turn = self._handle((line or "").strip())
+        self.place_route = None
+        turn = with_place_route(self, self._handle((line or "").strip()))
         self._save_pose()
         self.log.append(turn)
         return turn
@@ -667,6 +699,9 @@ class RobotSession:
             answer = self._yes_no(text)
             if answer is not None:
                 return self._answered(text, answer)
+            asked = self._asked_meanwhile(text)
+            if asked is not None:
+                return asked  # a question about the map: answered, the robot's own question stays open
             # not an answer but a new command: the question is dropped
             dropped = self.signature
             self.command(Condition.NO)
@@ -687,6 +722,9 @@ class RobotSession:
 
     def _act(self, text: str, frames: list[Frame], lead: str, confirmed: bool = False) -> Turn:
         """Carry out parsed frames (or, ``confirmed``, the fallback's frames the user said yes to)."""
+        if any(about_the_map(f) for f in frames):
+            # a question answered from the KB, or a fact noted: the plan's state stays as it is
+            return self._prefixed(lead, with_unknown(self.dialogue.act(text, frames), frames))
         turn = self._act_on_the_robot(text, frames[0]) if len(frames) == 1 else None
         if turn is not None:
             return self._prefixed(lead, with_unknown(turn, frames))
@@ -710,6 +748,20 @@ class RobotSession:
                                      state=f.get("DESIRED_STATE"))
                 return Turn(text, (f,), (g,), g.action.value, reply)
         return None
+
+    def _asked_meanwhile(self, text: str) -> Turn | None:
+        """The answer to a question about the map said while the robot waits for a yes or no, or None."""
+        try:
+            frames = self.parser.parse(text, Context.QUESTION)
+        except ParseError:
+            return None
+        if not frames or not all(f.question for f in frames):
+            return None
+        return self.dialogue.act(text, frames)
+
+    def _question_route(self, source: Any, target: Any) -> Any:
+        """The route a question asks about: from the robot (``source`` None) or from a named place."""
+        return self.sim.plan(target) if source is None else plan_route(self.sm, source, target)
 
     def _prefixed(self, lead: str, turn: Turn) -> Turn:
         return replace(turn, reply=lead + turn.reply) if lead else turn
@@ -799,19 +851,17 @@ class RobotSession:
                     reply=f"Thanks: {the} is now in {self._name(area)}. I put it in the middle of the room until "
                           "you show me where, and I keep where it was before.")
 
+    query_timeout: float | None = None  # seconds a `?-` line may run (None: cli_common's default)
+
     def _query(self, text: str) -> Turn:
-        import json
-        from kb.terms import to_json
-        goal = text[2:].strip().rstrip(".")
-        try:
-            answers = self.kb.query_text(goal, limit=20)
-            reply = json.dumps([{k: to_json(v) for k, v in a.items()} for a in answers]) if answers else "false."
-        except SemmapError as exc:
-            reply = f"error: {exc}"
-        return Turn(text, action="QUERY", reply=reply)
+        from semmap.cli_common import script_query  # sandboxed, with a time and answer limit
+        return Turn(text, action="QUERY", reply=script_query(self.kb, text, self.query_timeout))
 
     # -- stage directions
     def _stage(self, text: str) -> Turn:
+        said = SAYS.match(text)
+        if said:
+            return schedule(self, text, said.group("text"), float(said.group("metres")))
         m = _STAGE.match(text)
         if not m:
             return Turn(text, action="STAGE", reply=f"(I do not understand the stage direction {text}: {STAGE_HELP}.)")
@@ -876,7 +926,7 @@ class RobotSession:
         r = self.sim.follow()
         area = self.sm.area_of(self.sim.x, self.sim.y)
         if r.lost:
-            return f"I lost you after {r.distance:.1f} m. Come back in front of me, please."
+            return person_lost(self, r.distance)
         return f"I followed you {r.distance:.1f} m" + (f", into {self._name(area)}." if area else ".")
 
     def _point(self, name: str) -> str:

@@ -352,6 +352,9 @@ class SimRobot:
         self.trail: list[tuple[float, float]] = [(self.x, self.y)]
         #: the last routes driven, newest last (a viewer draws their topological waypoints)
         self.routes: deque[Route] = deque(maxlen=16)
+        #: metres after which the next drive stops (an interrupt), and whether the last one did
+        self.halt_after: float | None = None
+        self.halted = False
         self.odometer = 0.0
         self.clock = 0.0
         self._looks = 0
@@ -432,9 +435,15 @@ class SimRobot:
         return route
 
     def drive(self, route: Route) -> None:
-        """Drive the route's metric path, then turn to its last waypoint's heading."""
+        """Drive the route's metric path, then turn to its last waypoint's heading.
+
+        With ``halt_after`` set (metres), the robot stops once it has driven that far on
+        this route, sets ``halted`` and clears ``halt_after`` (an interrupt: a new command
+        arrived while it was driving)."""
         self.routes.append(route)
         step = self.speed * self.dt
+        limit, self.halt_after, self.halted = self.halt_after, None, False
+        start = self.odometer
         for px, py in route.path:
             d = math.hypot(px - self.x, py - self.y)
             if d < 1e-9:
@@ -446,6 +455,10 @@ class SimRobot:
             sx, sy = self.x, self.y
             for k in range(1, n + 1):
                 self._step_to(sx + (px - sx) * k / n, sy + (py - sy) * k / n)
+                if limit is not None and self.odometer - start >= limit:
+                    self.clock += k * self.dt
+                    self.halted = True
+                    return
             self.clock += n * self.dt
         if route.waypoints:
             gx, gy, gth = route.waypoints[-1].pose
@@ -454,6 +467,17 @@ class SimRobot:
             self.turn(_wrap(gth - self.theta))
 
     # -- the person
+    def look_for_person(self, steps: int = 8) -> bool:
+        """Turn around in ``steps`` equal turns, looking for the person in the laser scan
+        (a sensing action: True when found, the robot then facing them)."""
+        for _ in range(steps):
+            found = self._detect_person()
+            if found is not None:
+                self.face(found.x, found.y)
+                return True
+            self.turn(2 * math.pi / steps)
+        return False
+
     def spawn_person(self, distance: float = 1.0) -> SimPerson:
         """Put the user ``distance`` metres in front of the robot (or the nearest free spot)."""
         for d in (distance, 0.8, 1.2, 0.6, 1.5):

@@ -17,13 +17,13 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("kb", "grammars", "ontology", "perception", "mapping", "sim", "semmap")
 #: the parts: they run on a real robot's data and know nothing of the application or the simulation
 PARTS = ("kb", "grammars", "ontology", "perception", "mapping")
-#: what each package may import of the others' (kb.terms and kb.errors are every part's vocabulary)
+#: what each package may import of the others' (kb.terms, kb.errors and kb.files, pure Python, are every part's)
 ALLOWED = {
     "kb": {"kb", "grammars", "ontology"},  # kb/grounding.py knows the frames and the taxonomy
-    "grammars": {"grammars", "kb.errors", "kb.terms"},
+    "grammars": {"grammars", "kb.errors", "kb.terms", "kb.files"},
     "ontology": {"ontology", "kb"},
-    "perception": {"perception", "kb.errors", "kb.terms"},
-    "mapping": {"mapping", "perception", "kb.errors", "kb.terms"},
+    "perception": {"perception", "kb.errors", "kb.terms", "kb.files"},
+    "mapping": {"mapping", "perception", "kb.errors", "kb.terms", "kb.files"},
     "sim": {"sim", "kb", "perception", "mapping"},
 }
 

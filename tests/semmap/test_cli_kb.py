@@ -129,3 +129,140 @@ def test_repl_runs_from_a_pipe(w):
                          capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "A = phdRoom." in out.stdout
+
+
+# ---------------------------------------------------------------- the sandbox, limits (issue 13)
+
+HOSTILE = ["shell('touch {m}')", "exclude(shell, ['touch {m}'], _)", "G = shell('touch {m}'), call(G)",
+           "process_create(path(touch), ['{m}'], [])", "open('{m}', write, S), close(S)", "consult('{m}')",
+           "halt", "system:halt", "not(halt)", "findall(x, (X = halt, X), _)", "G = halt, call(G)",
+           "exclude(retract, [area(phdRoom)], _)", "assertz(area(q))", "system:assertz(area(q))"]
+
+
+def _hostile(marker: Path) -> list[str]:
+    return [g.replace("{m}", str(marker)) for g in HOSTILE]
+
+
+def _files(w: str) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(Path(w).iterdir()) if p.is_file()}
+
+
+def test_query_refuses_every_injection_and_runs_none(w, tmp_path, capsys):
+    marker = tmp_path / "pwned"
+    before = _files(w)
+    for goal in _hostile(marker):
+        assert run("query", "-w", w, goal) == 2, goal
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "refused" in err, (goal, err)
+    assert not marker.exists() and _files(w) == before
+
+
+def test_the_repl_refuses_injections_and_journals_its_own_changes(w, tmp_path):
+    marker = tmp_path / "pwned"
+    out = io.StringIO()
+    repl = Repl(_open(w), out=out, plain=lambda line: "")
+    # `?- halt.` is how one leaves; changes are journaled in a REPL that holds the world
+    goals = [g for g in _hostile(marker) if g != "halt" and "assert" not in g and "retract" not in g]
+    for goal in goals:
+        assert repl.feed(f"?- {goal}.")
+    assert not marker.exists()
+    assert out.getvalue().count("error: refused") == len(goals)
+    repl.feed("?- assertz(area(kitchen)).")  # journaled, like `semmap assert`
+    repl.feed("?- exclude(retract, [area(phdRoom)], _).")
+    repl.feed("?- system:assertz(area(q)).")
+    repl.kb.close()
+    journal = (Path(w) / "journal.pl").read_text()
+    assert "a(area(kitchen))" in journal and "r(area(phdRoom))" in journal and "area(q)" not in journal
+
+
+def _open(w):
+    from kb.store import WorldKB
+    return WorldKB.open(w)
+
+
+def test_a_script_query_is_sandboxed_and_time_limited(w, tmp_path, capsys):
+    marker = tmp_path / "pwned"
+    script = tmp_path / "s.txt"
+    script.write_text("".join(f"?- {g}.\n" for g in _hostile(marker)) + "?- repeat, fail.\n?- area(X).\n")
+    capsys.readouterr()
+    assert run("run", "-w", w, str(script), "--timeout", "0.5") == 0
+    replies = [line for line in capsys.readouterr().out.splitlines() if line.startswith("robot:")]
+    assert all("error: refused" in r for r in replies[:len(HOSTILE)]), replies
+    assert "time limit of 0.5 s" in replies[-2] and replies[-1] == 'robot: [{"X": "phdRoom"}]'
+    assert not marker.exists()
+
+
+def test_unsafe_runs_the_full_toplevel_and_help_says_so(w, capsys):
+    assert run("query", "-w", w, "atom_length(abc, N), format(atom(A), '~w', [N])", "--unsafe") == 0
+    assert run("query", "-w", w, "tab(1)") == 2 and "refused" in capsys.readouterr().err
+    assert run("query", "-w", w, "tab(1)", "--unsafe") == 0
+    with pytest.raises(SystemExit):
+        run("query", "--help")
+    assert "--unsafe" in capsys.readouterr().out
+
+
+def test_query_timeout_stops_a_goal_with_exit_2(w, capsys):
+    assert run("query", "-w", w, "repeat, fail", "--timeout", "0.3") == 2
+    assert "time limit of 0.3 s" in capsys.readouterr().err
+
+
+def test_query_json_never_prints_infinity_or_nan(w, capsys):
+    capsys.readouterr()
+    assert run("query", "-w", w, "member(X, [inf, nan, 1.5]), Y is -X", "--json") == 0
+    text = capsys.readouterr().out
+    assert "Infinity" not in text and "NaN" not in text.replace("1.5NaN", "")
+    assert [a["Y"] for a in json.loads(text)] == ["-1.0Inf", "1.5NaN", -1.5]
+
+
+def test_invalid_utf8_arguments_are_one_line_exit_2(w, capsys):
+    bad = b"area(\xff)".decode("utf-8", "surrogateescape")
+    for argv in (["query", "-w", w, bad], ["assert", "-w", w, bad], ["query", "-w", bad, "true"]):
+        assert run(*argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "not valid UTF-8" in err
+
+
+# ---------------------------------------------------------------- init (issue 13)
+
+def test_init_refuses_while_another_process_holds_the_world(w, capsys):
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom kb.store import WorldKB\n"
+                               f"kb = WorldKB.open({w!r})\nprint('held', flush=True)\ntime.sleep(60)"],
+                              cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        before = _files(w)
+        assert run("init", "-w", w, "--force") == 2
+        assert "another process" in capsys.readouterr().err
+        assert _files(w) == before
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_init_force_replaces_only_a_semmap_world(tmp_path, w, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work")
+    (mine / "world.pl").write_text("my own prolog\n")
+    assert run("init", "-w", str(mine), "--force") == 2
+    assert "not a semmap world" in capsys.readouterr().err
+    assert (mine / "thesis.tex").read_text() == "years of work"
+    assert run("init", "-w", w, "--force") == 0  # a world: replaced by an empty one
+    assert run("query", "-w", w, "area(X)") == 1
+
+
+def test_init_in_the_current_folder(tmp_path, monkeypatch, capsys):
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    assert run("init", "-w", ".") == 0
+    assert run("assert", "-w", ".", "area(lab)") == 0
+    assert run("init", "-w", ".", "--force") == 0
+    assert run("query", "-w", ".", "area(X)") == 1 and Path.cwd() == here
+
+
+def test_export_dash_writes_to_standard_output(w, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    capsys.readouterr()
+    assert run("export", "-w", w, "-", "--format", "nt") == 0
+    assert "phdRoom" in capsys.readouterr().out and not (tmp_path / "-").exists()

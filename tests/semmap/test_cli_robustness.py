@@ -15,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import io
+import json
+import re
 import shutil
 import socket
 import subprocess
@@ -28,6 +30,7 @@ import numpy as np
 import pytest
 import yaml
 
+from kb.snapshot import trailer
 from semmap.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -187,6 +190,35 @@ def _replace_line(name: str, number: int, text: str) -> Callable[[Path], None]:
     return setup
 
 
+def _change_last_record_byte(data: bytes) -> bytes:
+    """The journal with one byte of its last (complete) record changed."""
+    at = data.rstrip(b"\n").rfind(b"\n") + 5
+    return data[:at] + bytes([data[at] ^ 0x01]) + data[at + 1:]
+
+
+def _sealed(change: Callable[[Path], None]) -> Callable[[Path], None]:
+    """``change`` world.pl, then give it a trailer that matches again (as someone who
+    knows the format would): what is left to refuse it is its content."""
+    def setup(w: Path) -> None:
+        snapshot = w / "world.pl"
+        lines = snapshot.read_bytes().splitlines(keepends=True)
+        snapshot.write_bytes(b"".join(lines[:-1]))  # the trailer off
+        change(w)
+        body = snapshot.read_bytes()
+        snapshot.write_bytes(body + trailer(body, facts=body.count(b").\n"), seq=0))
+    return setup
+
+
+def _append_record(ops: str) -> Callable[[Path], None]:
+    """Append a record with a correct checksum and the next sequence number."""
+    def setup(w: Path) -> None:
+        seqs = [int(m) for m in re.findall(r"^txf?\((\d+),", (w / "journal.pl").read_text(), re.M)]
+        last = max(seqs) if seqs else int(re.search(r"seq=(\d+)", (w / "world.pl").read_text()).group(1))
+        with open(w / "journal.pl", "a") as f:
+            f.write(_record(last + 1, ops))
+    return setup
+
+
 def _append(name: str, data: bytes) -> Callable[[Path], None]:
     def setup(w: Path) -> None:
         with open(w / name, "ab") as f:
@@ -239,8 +271,8 @@ CASES = [
       for cmd in [("assert", "area(lab)"), ("retract", "area(lab)"), ("save",), ("repl",),
                   ("run", "<d>/empty.yaml"), ("render",), ("ontology", "add-class", "Kiosk", "--parent", "Room"),
                   ("sparql", "ASK { ?s ?p ?o }"), ("export", "<tmp>/x.ttl"), ("places", "route", "a", "b"),
-                  (*TAG[:1], *TAG[3:], "--pose", "0,0,0", DOOR), ("serve", "--port", "0"),
-                  ("build", OFFICE_MAP, OFFICE_TAGS)]],
+                  (*TAG[:1], *TAG[3:], "--pose", "0,0,0", DOOR), ("serve", "--port", "0")]],
+    # (build creates a missing world and says so: tests/semmap/test_newcomer.py)
     *[case(f"file_world_{cmd[0]}", *cmd[:1], "-w", "<file>", *cmd[1:], needle="semmap init")
       for cmd in [("query", "area(X)"), ("assert", "area(lab)"), ("retract", "area(lab)"), ("save",),
                   ("repl",), ("run", "<d>/empty.yaml"), ("render",), ("ontology", "classes"),
@@ -258,7 +290,7 @@ CASES = [
     case("query_injection", "query", "-w", "<w>", "x), halt, (true", needle="Syntax error"),
     case("query_halt", "query", "-w", "<w>", "halt", needle="halt would end semmap"),
     case("query_halt_with_stop", "query", "-w", "<w>", "halt.", needle="halt would end semmap"),
-    case("query_halt_status", "query", "-w", "<w>", "halt(3)", needle="halt/1"),
+    case("query_halt_status", "query", "-w", "<w>", "halt(3)", needle="halt would end semmap"),
     case("query_halt_after_answer", "query", "-w", "<w>", "area(X), halt", needle="halt would end semmap"),
     case("query_halt_inside_findall", "query", "-w", "<w>", "findall(X, (area(X) ; halt), L)",
          needle="halt would end semmap"),
@@ -306,28 +338,40 @@ CASES = [
          setup=_replace_line("journal.pl", 3, "\x00\x81 junk\n")),
     case("journal_seq_not_a_number", "query", "-w", "<w>", "area(X)", needle="line 1 is damaged",
          setup=_replace_line("journal.pl", 1, "tx(x,[a(area(a))]). % 00000000\n")),
-    case("journal_record_halt", "assert", "-w", "<w>", "area(lab)", needle="line 6 cannot be applied",
-         setup=_append("journal.pl", _record(6, "halt").encode())),
+    case("journal_record_halt", "assert", "-w", "<w>", "area(lab)", needle="cannot be applied",
+         setup=_append_record("halt")),
     case("journal_record_rule", "query", "-w", "<w>", "area(X)", needle="cannot be applied",
-         setup=_append("journal.pl", _record(6, "[a((area(q):-shell(true)))]").encode())),
+         setup=_append_record("[a((area(q):-shell(true)))]")),
     case("journal_record_goal", "query", "-w", "<w>", "area(X)", needle="cannot be applied",
-         setup=_append("journal.pl", _record(6, "[a(area(q)),shell(true)]").encode())),
+         setup=_append_record("[a(area(q)),shell(true)]")),
     case("journal_torn_last_record_is_skipped", "query", "-w", "<w>", "label(note3, L)", needle="false.", code=1,
          setup=lambda w: _cut("journal.pl", len((w / "journal.pl").read_bytes()) - 5)(w)),
 
     # the snapshot: facts only, none of a derived predicate
     case("snapshot_rule", "query", "-w", "<w>", "area(X)", needle="rule",
-         setup=_append("world.pl", b"area(q) :- shell('touch pwned').\n")),
+         setup=_sealed(_append("world.pl", b"area(q) :- shell('touch pwned').\n"))),
     case("snapshot_directive", "query", "-w", "<w>", "area(X)", needle="directive",
-         setup=_append("world.pl", b":- shell('touch pwned').\n")),
+         setup=_sealed(_append("world.pl", b":- shell('touch pwned').\n"))),
     case("snapshot_derived_fact", "query", "-w", "<w>", "position(a, P)", needle="derived_predicate",
-         setup=_append("world.pl", b"position(a, b).\n")),
+         setup=_sealed(_append("world.pl", b"position(a, b).\n"))),
     case("snapshot_derived_dynamic", "query", "-w", "<w>", "position(phdRoom, P)", needle="derived_predicate",
-         setup=_replace_line("world.pl", 1, ":- encoding(utf8).\n" + _SNAPSHOT_DYNAMIC)),
+         setup=_sealed(_replace_line("world.pl", 1, ":- encoding(utf8).\n" + _SNAPSHOT_DYNAMIC))),
     case("snapshot_not_utf8", "query", "-w", "<w>", "area(X)", needle="not UTF-8",
          setup=_append("world.pl", b"label(x, '\xff\xfe').\n")),
     case("snapshot_binary", "save", "-w", "<w>", needle="world.pl is damaged", setup=_write("world.pl", JUNK)),
-    case("snapshot_garbage", "save", "-w", "<w>", needle="Syntax error", setup=_append("world.pl", b"))) ((( .\n")),
+    case("snapshot_garbage", "save", "-w", "<w>", needle="Syntax error", setup=_sealed(_append("world.pl", b"))) ((( .\n"))),
+    # ... and without a matching trailer, any change is noticed before the content is read
+    case("snapshot_appended_to", "query", "-w", "<w>", "area(X)", needle="does not end with its semmap-end",
+         setup=_append("world.pl", b"area(q) :- shell('touch pwned').\n")),
+    case("snapshot_cut_at_a_line", "query", "-w", "<w>", "area(X)", needle="does not end with its semmap-end",
+         setup=lambda w: _cut("world.pl", len((w / "world.pl").read_bytes().split(b"\nobject(")[0]) + 1)(w)),
+    case("snapshot_byte_changed", "query", "-w", "<w>", "area(X)", needle="checksum does not match",
+         setup=lambda w: (w / "world.pl").write_bytes((w / "world.pl").read_bytes().replace(b"area(", b"areb(", 1))),
+    case("snapshot_emptied", "query", "-w", "<w>", "area(X)", needle="is empty", setup=lambda w: (w / "world.pl").write_bytes(b"")),
+    case("snapshot_deleted_beside_journal", "query", "-w", "<w>", "area(X)", needle="world.pl is missing",
+         setup=lambda w: (w / "world.pl").unlink()),
+    case("journal_last_record_byte_changed", "query", "-w", "<w>", "area(X)", needle="line 5 is damaged",
+         setup=lambda w: (w / "journal.pl").write_bytes(_change_last_record_byte((w / "journal.pl").read_bytes()))),
 
     # the ontology: unknown classes, bad names, a damaged domain.owl
     case("ontology_show_injected", "ontology", "-w", "<w>", "show", "x), halt, (true", needle="unknown class"),
@@ -582,7 +626,9 @@ def test_hostile_goals_in_the_repl_are_errors_and_the_session_goes_on(place, cap
     out, err = capfd.readouterr()
     assert "Traceback" not in err
     lines = out.splitlines()
-    assert [line.split(";")[0] for line in lines[:5]] == ["error: the query raised an error"] * 5
+    errors = [line.split(";")[0] for line in lines[:5]]
+    assert errors[1].startswith("error: refused: halt would end semmap")  # by library(sandbox)
+    assert errors[:1] + errors[2:] == ["error: the query raised an error"] * 4
     assert lines[5:] == ["true."]  # the last goal after halt. is not run
     assert tree(place) == before
 
@@ -611,3 +657,80 @@ def test_the_console_script_prints_no_traceback(place, data, argv, stdin, setup,
     else:
         assert "Traceback" not in done.stderr and needle in done.stdout
     assert tree(place) == before
+
+
+# ------------------------------------------------------------------ fuzzers (issue 13)
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@_FUZZ
+@given(raw=st.binary(min_size=1, max_size=24), where=st.sampled_from(["goal", "world", "fact"]))
+def test_fuzzed_bytes_as_arguments_are_one_line_never_a_traceback(master, capfd, raw, where):
+    """Arguments as the OS passes them: any bytes (Python keeps the non-UTF-8 ones as surrogates)."""
+    text = raw.decode("utf-8", "surrogateescape").replace("\x00", "")
+    if not text.strip() or text.startswith("-"):
+        return
+    argv = {"goal": ["query", "-w", str(master), text, "--timeout", "2"],
+            "world": ["query", "-w", text, "true"],
+            "fact": ["retract", "-w", str(master / "nowhere"), text]}[where]
+    before = tree(master)
+    code = cli(argv)
+    out, err = capfd.readouterr()
+    assert code in (0, 1, 2) and "Traceback" not in err
+    if code == 2:
+        assert err.count("\n") == 1, err
+    assert tree(master) == before
+
+
+@_FUZZ
+@given(st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**30, 10**30)),
+                min_size=1, max_size=5))
+def test_fuzzed_numbers_in_json_answers_are_strict_json(master, capfd, numbers):
+    def prolog(v):
+        if isinstance(v, int):
+            return str(v)
+        if v != v:
+            return "nan"
+        if v in (float("inf"), float("-inf")):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    goal = "member(X, [" + ", ".join(prolog(v) for v in numbers) + "]), Y is X"
+    code = cli(["query", "-w", str(master), goal, "--json"])
+    out, err = capfd.readouterr()
+    assert code == 0, err
+    json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c} in {out}"))
+
+
+@pytest.fixture(scope="module")
+def lights_world(master, tmp_path_factory):
+    """A copy of the master world for the tag fuzzer (a failure must not spoil the others)."""
+    copy = tmp_path_factory.mktemp("lights-world") / "world"
+    shutil.copytree(master, copy)
+    return copy
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(spots=st.lists(st.tuples(st.integers(0, 5), st.integers(0, 3), st.integers(0, 2)), min_size=2, max_size=6,
+                      unique_by=lambda s: (s[0], s[1])),
+       seed=st.integers(0, 2**16))
+def test_fuzzed_frames_of_lights_without_background_never_tag_a_dot(lights_world, tmp_path_factory, capfd,
+                                                                     spots, seed):
+    """Without --background frames, lamps and windows (two or more dot-coloured spots, apart)
+    are no laser dot: the tag is refused and the world left as it was."""
+    d = tmp_path_factory.mktemp("lights")
+    rng = np.random.default_rng(seed)
+    frame = rng.integers(20, 90, (48, 64, 3), dtype=np.uint8)
+    for i, j, r in spots:  # small near-white, slightly green spots, 10 px apart
+        cv2.circle(frame, (7 + 10 * i, 7 + 10 * j), r, (200, 255, 200), -1)
+    cv2.imwrite(str(d / "rgb.png"), frame)
+    cv2.imwrite(str(d / "depth.png"), np.full((48, 64), 1500, np.uint16))
+    before = tree(lights_world)
+    code = cli(["tag", "-w", str(lights_world), "--rgb", str(d / "rgb.png"), "--depth", str(d / "depth.png"),
+                "--pose", "0,0,0", "--yes", DOOR])
+    _, err = capfd.readouterr()
+    assert code == 2 and err.count("\n") <= 2 and "Traceback" not in err  # a warning, then the error
+    assert tree(lights_world) == before
