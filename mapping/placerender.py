@@ -17,6 +17,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
+from mapping.drawing import draw_axes, draw_scale_bar
 from mapping.placegraph import AugmentedNavigationGraph, Route
 from mapping.spanning import mst_edges
 from perception.places import PlaceError
@@ -60,6 +61,7 @@ def render_places(
         raise PlaceError(f"map must be a 2-D array, got shape {free.shape}")
     if current is not None:
         current = ang.place(current).name
+    free, origin = _crop_to_known(free, resolution, origin, ang)
     h, w = free.shape
     scale = height / h
     mw = max(1, int(round(w * scale)))
@@ -101,7 +103,29 @@ def render_places(
         title += f"   go to {route.places[-1]}: " + " > ".join(route.places)
     bar = np.full((30, canvas.shape[1], 3), 245, np.uint8)
     _text(bar, title, (8, 20), 0.55, centre=False)
-    return np.vstack([bar, canvas])
+    foot = np.full((34, canvas.shape[1], 3), 255, np.uint8)
+    draw_scale_bar(foot, (8, 24), resolution / scale, max(40, mw // 3))
+    draw_axes(foot, (mw - 48, 26), length=20)
+    return np.vstack([bar, canvas, foot])
+
+
+def _crop_to_known(free: np.ndarray, resolution: float, origin: Sequence[float],
+                   ang: AugmentedNavigationGraph, margin: float = 1.0) -> tuple[np.ndarray, tuple[float, float]]:
+    """``free`` cut to its free space and the LSTM's vertices plus ``margin`` metres, and the
+    world (x, y) of the cut's lower-left corner (a SLAM map is mostly unknown canvas)."""
+    h, w = free.shape
+    rows, cols = np.nonzero(free)
+    for v in ang.vertices:
+        rows = np.append(rows, int(h - (v.y - origin[1]) / resolution))
+        cols = np.append(cols, int((v.x - origin[0]) / resolution))
+    if not len(rows):
+        return free, (float(origin[0]), float(origin[1]))
+    m = int(math.ceil(margin / resolution))
+    r0, r1 = max(0, int(rows.min()) - m), min(h, int(rows.max()) + 1 + m)
+    c0, c1 = max(0, int(cols.min()) - m), min(w, int(cols.max()) + 1 + m)
+    if r0 >= r1 or c0 >= c1:
+        return free, (float(origin[0]), float(origin[1]))
+    return free[r0:r1, c0:c1], (float(origin[0]) + c0 * resolution, float(origin[1]) + (h - r1) * resolution)
 
 
 def save_places_picture(path: str | Path, picture: np.ndarray) -> Path:
