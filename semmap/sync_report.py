@@ -30,16 +30,21 @@ class SyncReport:
         """The report as the CLI prints it."""
         out = list(self.notes)
         if self.pushed:
-            out.append(f"pushed {self.pushed} changes as robot {self.robot} (batch {self.batch}): "
+            out.append(f"pushed {_count(self.pushed, 'change')} as robot {self.robot} (batch {self.batch}): "
                        f"{self.pushed_added} added, {self.pushed_retracted} retracted")
         else:
             out.append(f"pushed nothing as robot {self.robot} (no change since the last sync)")
         if self.robots_pulled:
-            out.append(f"pulled {self.pulled_applied + self.pulled_superseded} changes from "
-                       f"{len(self.robots_pulled)} robots ({', '.join(sorted(self.robots_pulled))}): "
+            out.append(f"pulled {_count(self.pulled_applied + self.pulled_superseded, 'change')} from "
+                       f"{_count(len(self.robots_pulled), 'robot')} ({', '.join(sorted(self.robots_pulled))}): "
                        f"{self.pulled_applied} applied, {self.pulled_superseded} superseded")
         else:
             out.append("pulled nothing (no other robot changed anything)")
         out += [f"move conflict: {m}" for m in self.moves]
         out += [f"name clash: {c}" for c in self.clashes]
         return out
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 change``, ``2 changes``: a count with its noun in the right number."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"

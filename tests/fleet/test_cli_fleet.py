@@ -20,7 +20,7 @@ def test_sync_prints_what_it_pushed_and_pulled_and_exits_0(tmp_path, oxigraph):
     assert "pushed 2 changes as robot ra (batch 1): 2 added, 0 retracted" in done.stdout
     done = semmap("sync", "-w", str(b), "--store", oxigraph.url, "--robot", "rb")
     assert done.returncode == 0, done.stderr
-    assert "pulled 2 changes from 1 robots (ra): 2 applied" in done.stdout
+    assert "pulled 2 changes from 1 robot (ra): 2 applied" in done.stdout
     again = semmap("sync", "-w", str(b), "--store", oxigraph.url)  # the name is remembered
     assert again.returncode == 0 and "as robot rb" in again.stdout and "pulled nothing" in again.stdout
     assert shared(b) == ["area(kitchen)", "label(kitchen,kitchen)"]
@@ -31,7 +31,7 @@ def test_query_and_update_urls_name_the_endpoints(tmp_path, oxigraph):
     done = semmap("sync", "-w", str(a), "--query-url", oxigraph.url + "/query",
                   "--update-url", oxigraph.url + "/update", "--robot", "ra")
     assert done.returncode == 0, done.stderr
-    assert "pushed 1 changes" in done.stdout
+    assert "pushed 1 change " in done.stdout
 
 
 def test_sparql_store_runs_over_the_union_of_the_fleets_worlds(tmp_path, oxigraph):

@@ -29,7 +29,7 @@ def test_the_repl_with_a_store_pulls_and_pushes_while_it_runs(tmp_path, oxigraph
         first = repl.stderr.readline() or "(no output)"  # the background sync says what it pulled
         while not first.strip():
             first = repl.stderr.readline() or "(no output)"
-        assert "pulled 1 changes from 1 robots (rb)" in first, first
+        assert "pulled 1 change from 1 robot (rb)" in first, first
         repl.stdin.write("?- area(A).\n")
         repl.stdin.write("?- assertz(label(kitchen, 'the kitchen')).\n")
         repl.stdin.flush()
