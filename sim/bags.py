@@ -21,9 +21,11 @@ Examples:
 from __future__ import annotations
 
 import math
+import struct
 from pathlib import Path
 from typing import Literal
 
+import cv2
 import numpy as np
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
@@ -176,3 +178,23 @@ class BagWriter:
             header=self._header(t, frame), height=h, width=w, encoding=enc, is_bigendian=0,
             step=img.strides[0], data=img.reshape(-1).view(np.uint8))
         self.write(topic, "sensor_msgs/msg/Image", t, msg)
+
+    def compressed_image(self, topic: str, t: float, img: np.ndarray, *,
+                         frame: str = "camera_rgb_optical_frame") -> None:
+        """A ``sensor_msgs/CompressedImage`` as image_transport writes it: uint8 BGR as
+        JPEG (``rgb8; jpeg compressed bgr8``), uint16 millimetres as compressed_depth_image_transport's
+        ``16UC1; compressedDepth png`` (a 12-byte header, then the PNG)."""
+        if img.dtype == np.uint8 and img.ndim == 3:
+            fmt, ok, data = "rgb8; jpeg compressed bgr8", *cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, 95])
+            payload = data.reshape(-1)
+        elif img.dtype == np.uint16 and img.ndim == 2:
+            fmt, ok, data = "16UC1; compressedDepth png", *cv2.imencode(".png", img)
+            header = np.frombuffer(struct.pack("<iff", 0, 0.0, 0.0), np.uint8)
+            payload = np.concatenate([header, data.reshape(-1)])
+        else:
+            raise ValueError(f"no compressed format for {img.dtype} {img.shape}")
+        if not ok:
+            raise ValueError("the image could not be encoded")
+        msg = self.types["sensor_msgs/msg/CompressedImage"](header=self._header(t, frame), format=fmt,
+                                                            data=payload.astype(np.uint8))
+        self.write(topic, "sensor_msgs/msg/CompressedImage", t, msg)

@@ -5,7 +5,8 @@ The pieces of ``semmap ingest`` (:mod:`semmap.ros.ingest`) and the live node
 or a ROS 2 bag folder (SQLite or MCAP) with rosbags; :class:`TfTree` and
 :class:`Trajectory` put the robot's poses into the map frame (planar: x, y, yaw);
 :func:`occupancy_map_from_grid` reads a ``nav_msgs/OccupancyGrid`` with map_server's
-semantics; :func:`image_of` decodes a ``sensor_msgs/Image``.  Messages are duck-typed:
+semantics; :func:`image_of` decodes a ``sensor_msgs/Image`` or ``CompressedImage``
+(JPEG/PNG colour, image_transport's ``compressedDepth`` PNG depth).  Messages are duck-typed:
 rosbags' and rospy's classes have the same fields.
 """
 
@@ -24,13 +25,14 @@ from kb.errors import SemmapError
 __all__ = ["IngestError", "TfTree", "Trajectory", "occupancy_map_from_grid", "map_of", "image_of", "open_bag",
            "read_bag", "check_topics", "trajectory_of", "rgbd_pairs", "reader_errors", "stamp_of", "yaw_of", "compose",
            "BagContents", "Role",
-           "MAP_TYPE", "SCAN_TYPE", "ODOM_TYPE", "TF_TYPE", "IMAGE_TYPE", "TF_TOPICS"]
+           "MAP_TYPE", "SCAN_TYPE", "ODOM_TYPE", "TF_TYPE", "IMAGE_TYPE", "COMPRESSED_TYPE", "TF_TOPICS"]
 
 MAP_TYPE = "nav_msgs/msg/OccupancyGrid"
 SCAN_TYPE = "sensor_msgs/msg/LaserScan"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 IMAGE_TYPE = "sensor_msgs/msg/Image"
+COMPRESSED_TYPE = "sensor_msgs/msg/CompressedImage"
 TF_TOPICS = ("/tf", "/tf_static")
 
 _PAIR_GAP = 0.05        # s: a depth frame further in time from the colour frame is no pair
@@ -255,17 +257,59 @@ class BagContents:
 
 @dataclass(frozen=True)
 class Role:
-    """A topic the reader wants: what it is for, its name and type, whether it must be there."""
+    """A topic the reader wants: what it is for, its name, the types it may have, whether
+    it must be there, and whether the user named it (a topic left at its default that is
+    not in the bag is looked for by type)."""
 
     name: str
     topic: str
-    msgtype: str
+    msgtype: str | tuple[str, ...]
     required: bool = False
+    named: bool = True
+
+    @property
+    def types(self) -> tuple[str, ...]:
+        return (self.msgtype,) if isinstance(self.msgtype, str) else tuple(self.msgtype)
+
+
+def _short_type(msgtype: str) -> str:
+    """``sensor_msgs/msg/LaserScan`` -> ``LaserScan``."""
+    return msgtype.rsplit("/", 1)[-1]
+
+
+def _topic_of(r: Role, have: dict[str, set[str]], listed: str, path: Path, notes: list[str]) -> str | None:
+    """The topic that plays role ``r``: its own, else (a default the bag lacks) the bag's
+    only topic of its type, with a note; None when the role is skipped.
+
+    Raises:
+        IngestError: a required topic is missing (or ambiguous), or has another type.
+    """
+    if r.topic in have:
+        if not have[r.topic] & set(r.types):
+            raise IngestError(f"{path}: topic {r.topic} is {'/'.join(sorted(have[r.topic]))}, "
+                              f"not {' or '.join(r.types)}: name the {r.name} topic with --{r.name}-topic")
+        return r.topic
+    kinds = " or ".join(_short_type(t) for t in r.types)
+    found = sorted(t for t, types in have.items() if types & set(r.types)) if not r.named else []
+    if len(found) == 1:
+        notes.append(f"no {r.topic} in the bag: {r.name} read from {found[0]}, its only {kinds} topic")
+        return found[0]
+    if len(found) > 1:
+        several = f"no {r.topic} in the bag and {len(found)} {kinds} topics ({', '.join(found)})"
+        if r.required:
+            raise IngestError(f"{path}: {several}: name the {r.name} topic with --{r.name}-topic")
+        notes.append(f"{several}: {r.name} skipped; name one with --{r.name}-topic")
+        return None
+    if r.required:
+        raise IngestError(f"{path}: no topic {r.topic} in the bag (its topics: {listed}); "
+                          f"name the {r.name} topic with --{r.name}-topic")
+    notes.append(f"no {r.topic} in the bag: {r.name} skipped")
+    return None
 
 
 def check_topics(reader: Any, roles: list[Role], path: Path) -> tuple[dict[str, list], list[str], dict[str, tuple[str, int]]]:
-    """The connections of each role, the notes on roles skipped, and the topics read
-    (name -> (type, messages)), ``/tf`` and ``/tf_static`` included.
+    """The connections of each role, the notes on roles skipped or found by type, and the
+    topics read (name -> (type, messages)), ``/tf`` and ``/tf_static`` included.
 
     Raises:
         IngestError: a required topic is missing, or a topic has another type.
@@ -277,16 +321,9 @@ def check_topics(reader: Any, roles: list[Role], path: Path) -> tuple[dict[str, 
     use: dict[str, list] = {}
     notes: list[str] = []
     for r in roles:
-        if r.topic not in have:
-            if r.required:
-                raise IngestError(f"{path}: no topic {r.topic} in the bag (its topics: {listed}); "
-                                  f"name the {r.name} topic with --{r.name}-topic")
-            notes.append(f"no {r.topic} in the bag: {r.name} skipped")
-            continue
-        if r.msgtype not in have[r.topic]:
-            raise IngestError(f"{path}: topic {r.topic} is {'/'.join(sorted(have[r.topic]))}, "
-                              f"not {r.msgtype}: name the {r.name} topic with --{r.name}-topic")
-        use[r.name] = [c for c in reader.connections if c.topic == r.topic]
+        topic = _topic_of(r, have, listed, path, notes)
+        if topic is not None:
+            use[r.name] = [c for c in reader.connections if c.topic == topic and c.msgtype in r.types]
     use["tf"] = [c for c in reader.connections if c.topic in TF_TOPICS and c.msgtype == TF_TYPE]
     topics: dict[str, tuple[str, int]] = {}
     for c in (c for conns in use.values() for c in conns):
@@ -366,7 +403,10 @@ def trajectory_of(c: BagContents, base_frame: str, notes: list[str]) -> Trajecto
 # ----- images ------------------------------------------------------------------------------
 
 def image_of(msg: Any, where: str) -> np.ndarray:
-    """A ``sensor_msgs/Image`` as BGR uint8 or depth float32 metres (NaN = none)."""
+    """A ``sensor_msgs/Image`` or ``CompressedImage`` as BGR uint8 or depth float32
+    metres (NaN = none)."""
+    if hasattr(msg, "format") and not hasattr(msg, "encoding"):
+        return _compressed(msg, where)
     enc = msg.encoding.lower()
     h, w, step = int(msg.height), int(msg.width), int(msg.step)
     data = np.asarray(msg.data, np.uint8)
@@ -387,7 +427,12 @@ def image_of(msg: Any, where: str) -> np.ndarray:
         return px[:, :, [2, 1, 0] if enc == "rgba8" else [0, 1, 2]].copy()
     if enc == "mono8":
         return np.repeat(px[:, :, None], 3, axis=2)
-    if dtype is np.uint16:
+    return _depth_metres(px)
+
+
+def _depth_metres(px: np.ndarray) -> np.ndarray:
+    """uint16 millimetres (0 = none) or float metres as float32 metres, NaN where none."""
+    if px.dtype == np.uint16:
         depth = px.astype(np.float32) / 1000.0
         depth[px == 0] = np.nan
         return depth
@@ -396,9 +441,52 @@ def image_of(msg: Any, where: str) -> np.ndarray:
     return depth
 
 
-def rgbd_pairs(reader: Any, rgb: list, depth: list) -> Iterator[tuple[float, np.ndarray, np.ndarray | None]]:
+_DEPTH_HEADER = 12  # image_transport's compressedDepth: int32 format, float32 depthParam[2], then the PNG
+
+
+def _compressed(msg: Any, where: str) -> np.ndarray:
+    """A ``sensor_msgs/CompressedImage``: JPEG or PNG colour (``jpeg``, ``png``,
+    ``rgb8; jpeg compressed bgr8``), or compressed_depth_image_transport's
+    ``16UC1; compressedDepth png`` (millimetres) / ``32FC1; compressedDepth png``
+    (inverse depth quantised with the header's two parameters)."""
+    import cv2
+
+    fmt = " ".join(str(msg.format).lower().split())
+    data = np.asarray(msg.data, np.uint8)
+    depth = "compresseddepth" in fmt
+    if depth:
+        if "png" not in fmt or data.size <= _DEPTH_HEADER:
+            raise IngestError(f"{where}: compressed depth format {msg.format!r} is not "
+                              "'16UC1; compressedDepth png' or '32FC1; compressedDepth png'")
+        params = np.frombuffer(data[4:_DEPTH_HEADER].tobytes(), "<f4")
+        data = data[_DEPTH_HEADER:]
+    elif not any(k in fmt for k in ("jpeg", "jpg", "png")):
+        raise IngestError(f"{where}: compressed image format {msg.format!r} is neither JPEG nor PNG")
+    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    if img is None:
+        raise IngestError(f"{where}: the {msg.format!r} image data cannot be decoded")
+    if not depth:
+        if img.dtype != np.uint8:
+            img = (img >> 8).astype(np.uint8)
+        if img.ndim == 2:
+            return cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+        return img[:, :, :3].copy()
+    if img.ndim != 2 or img.dtype != np.uint16:
+        raise IngestError(f"{where}: compressed depth must be a one-channel 16-bit PNG, got {img.dtype} x "
+                          f"{1 if img.ndim == 2 else img.shape[2]}")
+    if fmt.startswith("32fc1"):
+        a, b = float(params[0]), float(params[1])
+        q = img.astype(np.float32)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            metres = np.where(img > 0, a / (q - b), np.nan).astype(np.float32)
+        return _depth_metres(metres)
+    return _depth_metres(img)
+
+
+def rgbd_pairs(reader: Any, rgb: list, depth: list, t0: float = 0.0) -> Iterator[tuple[float, np.ndarray, np.ndarray | None]]:
     """(time, BGR colour frame, the depth frame nearest in time (within 50 ms) or None)
-    for each message of the ``rgb`` connections, in time order."""
+    for each message of the ``rgb`` connections, in time order (a frame that cannot be
+    decoded is named by its time from ``t0``, the bag's start)."""
     conns = rgb + [c for c in depth if c not in rgb]
     rgb_ids = {id(c) for c in rgb}
     depth_ids = {id(c) for c in depth}
@@ -409,8 +497,8 @@ def rgbd_pairs(reader: Any, rgb: list, depth: list) -> Iterator[tuple[float, np.
         t, msg, topic = item
         best = min(depths, key=lambda d: abs(d[0] - t), default=None)
         far = best is None or abs(best[0] - t) > _PAIR_GAP
-        d = None if far else image_of(best[1], f"{best[2]} at {best[0]:.3f} s")
-        return t, image_of(msg, f"{topic} at {t:.3f} s"), d
+        d = None if far else image_of(best[1], f"{best[2]} at {best[0] - t0:.3f} s")
+        return t, image_of(msg, f"{topic} at {t - t0:.3f} s"), d
 
     for conn, ns, raw in reader.messages(connections=conns):
         msg = reader.deserialize(raw, conn.msgtype)

@@ -46,7 +46,7 @@ from typing import Any, Callable, TextIO
 import numpy as np
 
 from kb.errors import SemmapError
-from semmap.ros.bag import (IMAGE_TYPE, MAP_TYPE, ODOM_TYPE, SCAN_TYPE, BagContents, IngestError, Role, Trajectory,
+from semmap.ros.bag import (COMPRESSED_TYPE, IMAGE_TYPE, MAP_TYPE, ODOM_TYPE, SCAN_TYPE, BagContents, IngestError, Role, Trajectory,
                             check_topics, open_bag, read_bag, reader_errors, rgbd_pairs, trajectory_of)
 
 __all__ = ["IngestOptions", "IngestReport", "Track", "ingest", "track_people", "read_answers", "resolve_answers", "world_tags",
@@ -266,6 +266,12 @@ class _Camera:
                               f"frame is {depth.shape[1]}x{depth.shape[0]}: the depth must be registered to the colour")
         self.backgrounds = deque(((p, b) for p, b in self.backgrounds if _close(p, pose)), maxlen=_BACKGROUNDS)
         bgs = [b for _, b in self.backgrounds]
+        if not bgs:
+            # the first frame of a view is its background: the dot is what appears in front
+            # of a view, and without a model a lookalike (an exit sign, JPEG ringing around
+            # a green edge) passes the colour test
+            self.backgrounds.append((pose, rgb))
+            return
         try:
             result = self._detector(rgb.shape, bgs).detect(rgb, depth)
         except PerceptionError as exc:
@@ -394,11 +400,12 @@ def _tag_pointings(kb: Any, world: Path, sm: Any, cam: _Camera, opts: IngestOpti
 
 def _roles(opts: IngestOptions) -> list[Role]:
     """The topics to read; the map, the camera's and those the user named must be there."""
-    roles = [Role("map", opts.map_topic, MAP_TYPE, True),
-             Role("scan", opts.scan_topic, SCAN_TYPE, opts.scan_topic in opts.explicit),
-             Role("odom", opts.odom_topic, ODOM_TYPE, opts.odom_topic in opts.explicit)]
-    roles += [Role(name, topic, IMAGE_TYPE, True) for name, topic in (("rgb", opts.rgb_topic),
-                                                                      ("depth", opts.depth_topic)) if topic]
+    named = opts.explicit
+    roles = [Role("map", opts.map_topic, MAP_TYPE, True, opts.map_topic in named),
+             Role("scan", opts.scan_topic, SCAN_TYPE, opts.scan_topic in named, opts.scan_topic in named),
+             Role("odom", opts.odom_topic, ODOM_TYPE, opts.odom_topic in named, opts.odom_topic in named)]
+    roles += [Role(name, topic, (IMAGE_TYPE, COMPRESSED_TYPE), True) for name, topic in (("rgb", opts.rgb_topic),
+                                                                                         ("depth", opts.depth_topic)) if topic]
     return roles
 
 
@@ -443,7 +450,7 @@ def ingest(kb: Any, bag: str | Path, opts: IngestOptions = IngestOptions(),
         report_progress("reading the bag", 0.0)
         contents = read_bag(reader, use, bag, report_progress)
         if contents.map is None:
-            raise IngestError(f"{bag}: no message on {opts.map_topic}")
+            raise IngestError(f"{bag}: no message on {use['map'][0].topic}")
         traj = trajectory_of(contents, opts.base_frame, report.notes)
         if traj is None:
             report.notes.append(f"no odometry and no {contents.map_frame} -> {opts.base_frame} in /tf: no trajectory")
@@ -451,7 +458,7 @@ def ingest(kb: Any, bag: str | Path, opts: IngestOptions = IngestOptions(),
         cam = _Camera(opts, traj)
         if "rgb" in use:
             report_progress("camera frames", 0.6)
-            for t, rgb, depth in rgbd_pairs(reader, use["rgb"], use.get("depth", [])):
+            for t, rgb, depth in rgbd_pairs(reader, use["rgb"], use.get("depth", []), report.start):
                 cam.add(t, rgb, depth)
     except reader_errors() as exc:
         raise IngestError(f"{bag}: cannot read a message ({' '.join(str(exc).split())[:200]})") from None

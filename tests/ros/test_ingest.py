@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -16,7 +17,7 @@ from semmap.cli import main
 from semmap.ros.ingest import track_people
 from sim.bags import FORMATS, BagWriter
 from sim.synth import random_scan_scene, simulate_scan
-from tests.ros._bags import bag_path, in_map, odom_poses, office_map, scene_map, write_office_bag
+from tests.ros._bags import MAP_ODOM, bag_path, in_map, odom_poses, office_map, scene_map, write_office_bag
 from tests.ros.conftest import snapshot
 
 
@@ -126,6 +127,45 @@ def test_missing_or_mistyped_topic_is_named_and_the_world_unchanged(fmt, office,
         assert main(["ingest", "-w", str(office), str(bag)] + extra) == 2
         err = capsys.readouterr().err
         assert said in err and len(err.strip().splitlines()) == 1
+    assert snapshot(office) == before
+
+
+def test_topics_left_at_their_defaults_are_found_by_type_and_said(office, tmp_path, capsys):
+    """A robot that records /base_scan, /odometry/filtered and /grid (not /scan, /odom,
+    /map): each is the bag's only topic of its type, so it is read, with a note; a topic
+    the user named is never replaced."""
+    scene, pose = random_scan_scene(6, max_people=1, clutter=False)
+    rng = np.random.default_rng(0)
+    bag = bag_path(tmp_path, "ros1")
+    with BagWriter(bag, "ros1") as w:
+        for t, p in odom_poses():
+            w.odometry("/odometry/filtered", t, p)
+            w.transforms("/tf", t, [("map", "odom", MAP_ODOM)])
+            w.laser_scan("/base_scan", t, simulate_scan(scene, pose, rng)[0])
+        w.occupancy_grid("/grid", 0.1, office_map())
+    capsys.readouterr()
+    assert main(["ingest", "-w", str(office), str(bag), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    notes = " | ".join(report["notes"])
+    assert "no /map in the bag: map read from /grid, its only OccupancyGrid topic" in notes
+    assert "odom read from /odometry/filtered" in notes and "scan read from /base_scan" in notes
+    assert report["topics"]["/odometry/filtered"]["messages"] == len(odom_poses())
+    before = snapshot(office)
+    assert main(["ingest", "-w", str(office), str(bag), "--odom-topic", "/odom"]) == 2
+    assert "no topic /odom" in capsys.readouterr().err
+    assert snapshot(office) == before
+
+
+def test_two_maps_and_no_default_is_refused_naming_both(office, tmp_path, capsys):
+    bag = bag_path(tmp_path, "mcap")
+    with BagWriter(bag, "mcap") as w:
+        w.occupancy_grid("/global_costmap/costmap", 0.1, office_map())
+        w.occupancy_grid("/slam/map", 0.1, office_map())
+    before = snapshot(office)
+    assert main(["ingest", "-w", str(office), str(bag)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "2 OccupancyGrid topics (/global_costmap/costmap, /slam/map)" in err and "--map-topic" in err
     assert snapshot(office) == before
 
 

@@ -42,19 +42,20 @@ def corner(tmp_path_factory):
     return d
 
 
-def _bag(path, fmt, d):
+def _bag(path, fmt, d, compressed=False):
     from perception.camera import load_depth
     from mapping.occupancy import load_map
     with BagWriter(path, fmt) as bag:
+        write = bag.compressed_image if compressed else bag.image
         bag.occupancy_grid("/map", 0.0, load_map(d / "map.yaml"))
         for k in range(11):
             bag.odometry("/odom", 0.2 * k, (ROBOT.x, ROBOT.y, ROBOT.theta))
         for i in range(5):
             t = 0.5 + 0.1 * i
-            bag.image("/camera/rgb/image_raw", t, cv2.imread(str(d / f"rgb{i}.png")))
+            write("/camera/rgb/image_raw", t, cv2.imread(str(d / f"rgb{i}.png")))
             depth = load_depth(d / f"depth{i}.png")
             mm = np.where(np.isfinite(depth), np.round(depth * 1000.0), 0).astype(np.uint16)
-            bag.image("/camera/depth_registered/image_raw", t, mm)
+            write("/camera/depth_registered/image_raw", t, mm)
 
 
 def _object(world, name):
@@ -93,6 +94,46 @@ def test_pointed_object_is_tagged_as_semmap_tag_tags_it(fmt, corner, tmp_path, c
     x, y, _ = pose
     assert math.hypot(x - DOOR.x, y - DOOR.y) < 0.1
     assert _object(world, "emergencyDoor2") == (None, None)  # two frames of one pointing: one object
+
+
+@pytest.mark.parametrize("fmt", ["ros1", "db3"])
+def test_compressed_frames_as_image_transport_records_them_tag_the_same_object(fmt, corner, tmp_path, capsys):
+    """JPEG colour and compressedDepth PNG depth (what most real robots record) point
+    out the same door as the raw frames, within the JPEG's loss."""
+    worlds = {}
+    for compressed in (False, True):
+        world = worlds[compressed] = tmp_path / f"w{int(compressed)}"
+        assert main(["init", "-w", str(world)]) == 0
+        bag = bag_path(tmp_path, fmt, f"run{int(compressed)}")
+        _bag(bag, fmt, corner, compressed=compressed)
+        answers = tmp_path / "answers.txt"
+        answers.write_text("this is the emergency door\n")
+        assert main(["ingest", "-w", str(world), str(bag), "--rgb-topic", "/camera/rgb/image_raw",
+                     "--depth-topic", "/camera/depth_registered/image_raw", "--answers", str(answers), *CAMERA]) == 0
+    out = capsys.readouterr().out
+    assert out.count("object emergencyDoor1 (EmergencyDoor") == 2
+    raw, comp = (_object(worlds[c], "emergencyDoor1") for c in (False, True))
+    assert comp[1] == {"C": "EmergencyDoor"}
+    a, b = ([float(v) for v in o[0]["P"].args] for o in (raw, comp))
+    assert math.hypot(a[0] - b[0], a[1] - b[1]) < 0.05
+
+
+def test_a_compressed_frame_that_cannot_be_decoded_is_one_line_and_the_world_unchanged(corner, tmp_path, capsys):
+    from mapping.occupancy import load_map
+    world = tmp_path / "w"
+    assert main(["init", "-w", str(world)]) == 0
+    bag = bag_path(tmp_path, "ros1")
+    with BagWriter(bag, "ros1") as w:
+        w.occupancy_grid("/map", 0.0, load_map(corner / "map.yaml"))
+        msg = w.types["sensor_msgs/msg/CompressedImage"](header=w._header(0.5, "camera"), format="jpeg",
+                                                         data=np.frombuffer(b"not a jpeg at all", np.uint8))
+        w.write("/camera/rgb/image_raw/compressed", "sensor_msgs/msg/CompressedImage", 0.5, msg)
+    before = snapshot(world)
+    capsys.readouterr()
+    assert main(["ingest", "-w", str(world), str(bag), "--rgb-topic", "/camera/rgb/image_raw/compressed"]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("ingest: ")]
+    assert len(err) == 1 and "/camera/rgb/image_raw/compressed at 0.500 s: the 'jpeg' image data cannot be decoded" in err[0]
+    assert snapshot(world) == before
 
 
 def test_a_bad_answer_is_one_line_and_the_world_unchanged(corner, tmp_path, capsys):
