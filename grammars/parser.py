@@ -28,15 +28,19 @@ Examples:
 from __future__ import annotations
 
 import hashlib
+import importlib
 import os
+import pickle
 import re
 import tempfile
 import threading
+import types
 from pathlib import Path
 
 import lark as lark_module
 from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.parsers import lalr_analysis
 
 from grammars.frames import (
     CategorizationFrames,
@@ -133,26 +137,47 @@ def grammar_cache_dir() -> Path | None:
     return Path(base) / "semmap"
 
 
+class _ParserPickler(pickle.Pickler):
+    """Pickles a whole built :class:`Lark` object: modules by name, and the LALR
+    table's Shift/Reduce markers as the very objects Lark compares them to with ``is``."""
+
+    def reducer_override(self, obj):
+        if isinstance(obj, types.ModuleType):
+            return importlib.import_module, (obj.__name__,)
+        if obj is lalr_analysis.Shift or obj is lalr_analysis.Reduce:
+            return getattr, (lalr_analysis, obj.name)
+        return NotImplemented
+
+
+#: bumped when the cache files' format changes (part of their name)
+_CACHE_FORMAT = 2
+
+
 def build_grammar(text: str) -> Lark:
     """The LALR parser of a grammar text, loaded from the cache when it was built before.
 
-    Building the motion set's tables takes seconds; loading them, a fraction of a
-    second, so ``semmap parse`` and ``semmap run`` start quickly.  The cache file is
-    named by a hash of the grammar text, the options and Lark's version (a changed
-    grammar never loads stale tables), written atomically, and loaded only if it
-    belongs to this user and nobody else can write it (it is a pickle).  A cache that
-    cannot be read or written is ignored: the parser is built as without one.
+    Building the motion set's tables takes seconds.  The cache keeps the whole built
+    parser object pickled (loading it takes a third of the time Lark's own
+    ``save``/``load`` takes, which rebuilds the table and the lexers in Python), so
+    ``semmap parse`` and ``semmap run`` start quickly.  The cache file is named by a hash
+    of the grammar text, the options, the cache format and Lark's version (a changed
+    grammar never loads stale tables), written atomically, and loaded only if it belongs
+    to this user and nobody else can write it (it is a pickle).  A cache that cannot be
+    read or written is ignored: the parser is built as without one.
     """
     folder = grammar_cache_dir()
     if folder is None:
         return Lark(text, **_LARK_OPTIONS)
-    key = hashlib.sha256(f"{lark_module.__version__}\n{sorted(_LARK_OPTIONS.items())}\n{text}".encode()).hexdigest()
+    key = hashlib.sha256(f"{lark_module.__version__}\n{_CACHE_FORMAT}\n{sorted(_LARK_OPTIONS.items())}\n{text}"
+                         .encode()).hexdigest()
     path = folder / f"grammar-{key[:32]}.pickle"
     try:
         st = path.stat()
         if st.st_uid == os.getuid() and not st.st_mode & 0o022:
             with path.open("rb") as f:
-                return Lark.load(f)
+                loaded = pickle.load(f)
+            if isinstance(loaded, lark_module.Lark):
+                return loaded
     except Exception:  # noqa: BLE001 - a missing, damaged or foreign cache file: build anew
         pass
     built = Lark(text, **_LARK_OPTIONS)
@@ -161,11 +186,11 @@ def build_grammar(text: str) -> Lark:
         folder.mkdir(parents=True, exist_ok=True, mode=0o700)
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".grammar-", suffix=".tmp")
         with os.fdopen(fd, "wb") as f:
-            built.save(f)
+            _ParserPickler(f, protocol=pickle.HIGHEST_PROTOCOL).dump(built)
         os.replace(tmp, path)
         tmp = None
-    except OSError:
-        pass  # a read-only home: no cache, the parser still works
+    except (OSError, pickle.PicklingError, RecursionError, TypeError, AttributeError):
+        pass  # a read-only home (or an object pickle cannot take): no cache, the parser still works
     finally:
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)
