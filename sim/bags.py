@@ -70,6 +70,7 @@ class BagWriter:
         if fmt == "ros1":
             self.ts = get_typestore(Stores.ROS1_NOETIC)
             self.ts.register(get_types_from_msg(_TF_MSG, "tf2_msgs/msg/TFMessage"))
+            self.ts.register(get_types_from_msg(_TF_MSG, "tf/msg/tfMessage"))  # bags before ROS Hydro
             self.writer = Writer1(Path(path))
         else:
             self.ts = get_typestore(Stores.ROS2_HUMBLE)
@@ -148,8 +149,10 @@ class BagWriter:
                 covariance=cov))
         self.write(topic, "nav_msgs/msg/Odometry", t, msg)
 
-    def transforms(self, topic: str, t: float, edges: list[tuple[str, str, tuple[float, float, float]]]) -> None:
-        """A ``tf2_msgs/TFMessage``: each edge (parent, child, (x, y, yaw))."""
+    def transforms(self, topic: str, t: float, edges: list[tuple[str, str, tuple[float, float, float]]], *,
+                   msgtype: str = "tf2_msgs/msg/TFMessage") -> None:
+        """A ``tf2_msgs/TFMessage`` (or, in a ROS 1 bag, the older ``tf/tfMessage``): each
+        edge (parent, child, (x, y, yaw))."""
         T = self.types
         out = []
         for parent, child, (x, y, yaw) in edges:
@@ -159,7 +162,7 @@ class BagWriter:
                 transform=T["geometry_msgs/msg/Transform"](
                     translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0),
                     rotation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))))
-        self.write(topic, "tf2_msgs/msg/TFMessage", t, T["tf2_msgs/msg/TFMessage"](transforms=out))
+        self.write(topic, msgtype, t, T[msgtype](transforms=out))
 
     def image(self, topic: str, t: float, img: np.ndarray, *, frame: str = "camera_rgb_optical_frame") -> None:
         """A ``sensor_msgs/Image``: uint8 BGR (``bgr8``), uint16 millimetres (``16UC1``)

@@ -25,12 +25,13 @@ from kb.errors import SemmapError
 __all__ = ["IngestError", "TfTree", "Trajectory", "occupancy_map_from_grid", "map_of", "image_of", "open_bag",
            "read_bag", "check_topics", "trajectory_of", "rgbd_pairs", "reader_errors", "stamp_of", "yaw_of", "compose",
            "BagContents", "Role",
-           "MAP_TYPE", "SCAN_TYPE", "ODOM_TYPE", "TF_TYPE", "IMAGE_TYPE", "COMPRESSED_TYPE", "TF_TOPICS"]
+           "MAP_TYPE", "SCAN_TYPE", "ODOM_TYPE", "TF_TYPE", "TF_TYPES", "IMAGE_TYPE", "COMPRESSED_TYPE", "TF_TOPICS"]
 
 MAP_TYPE = "nav_msgs/msg/OccupancyGrid"
 SCAN_TYPE = "sensor_msgs/msg/LaserScan"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
 TF_TYPE = "tf2_msgs/msg/TFMessage"
+TF_TYPES = (TF_TYPE, "tf/msg/tfMessage")  # tf's own type: ROS 1 bags recorded before Hydro
 IMAGE_TYPE = "sensor_msgs/msg/Image"
 COMPRESSED_TYPE = "sensor_msgs/msg/CompressedImage"
 TF_TOPICS = ("/tf", "/tf_static")
@@ -324,7 +325,7 @@ def check_topics(reader: Any, roles: list[Role], path: Path) -> tuple[dict[str, 
         topic = _topic_of(r, have, listed, path, notes)
         if topic is not None:
             use[r.name] = [c for c in reader.connections if c.topic == topic and c.msgtype in r.types]
-    use["tf"] = [c for c in reader.connections if c.topic in TF_TOPICS and c.msgtype == TF_TYPE]
+    use["tf"] = [c for c in reader.connections if c.topic in TF_TOPICS and c.msgtype in TF_TYPES]
     topics: dict[str, tuple[str, int]] = {}
     for c in (c for conns in use.values() for c in conns):
         typ, n = topics.get(c.topic, (c.msgtype, 0))

@@ -156,6 +156,22 @@ def test_topics_left_at_their_defaults_are_found_by_type_and_said(office, tmp_pa
     assert snapshot(office) == before
 
 
+def test_a_bag_recorded_before_hydro_with_tf_tfmessage_gives_the_same_trajectory(office, tmp_path, capsys):
+    """Old ROS 1 bags carry /tf as ``tf/tfMessage`` (same fields as tf2's) and frame names
+    with a leading slash; the trajectory goes through the map -> odom correction all the same."""
+    bag = bag_path(tmp_path, "ros1")
+    with BagWriter(bag, "ros1") as w:
+        for t, pose in odom_poses():
+            w.odometry("/odom", t, pose, frame="/odom", child="/base_link")
+            w.transforms("/tf", t, [("/map", "/odom", MAP_ODOM)], msgtype="tf/msg/tfMessage")
+        w.occupancy_grid("/map", 0.1, office_map(), frame="/map")
+    assert main(["ingest", "-w", str(office), str(bag)]) == 0
+    assert "odometry taken as the map frame" not in capsys.readouterr().out
+    times, poses = read_poses(office / "trajectory.csv")
+    want = np.array([in_map(p) for _, p in odom_poses()])
+    assert np.allclose(poses, want, atol=1e-3)
+
+
 def test_two_maps_and_no_default_is_refused_naming_both(office, tmp_path, capsys):
     bag = bag_path(tmp_path, "mcap")
     with BagWriter(bag, "mcap") as w:
