@@ -1,6 +1,6 @@
 """``semmap ingest`` (a recorded bag -> the world) and ``semmap ros`` (the live ROS 1 node).
 
-    semmap ingest -w W BAG [--map-topic /map] [--scan-topic /scan] [--odom-topic /odom]
+    semmap ingest -w W BAG [--map-topic /map | --map MAP_YAML] [--scan-topic /scan] [--odom-topic /odom]
                   [--rgb-topic T --depth-topic T --answers FILE] [--places [--places-train DIR]]
     semmap ros    -w W [--rate HZ]
 
@@ -29,6 +29,8 @@ def register(subparsers) -> None:
     add_world_option(p)
     p.add_argument("bag", metavar="BAG", help="a ROS 1 .bag file, or a ROS 2 bag folder (or its .db3/.mcap file)")
     p.add_argument("--map-topic", metavar="T", help="nav_msgs/OccupancyGrid topic (default /map); its last message is the map")
+    p.add_argument("--map", metavar="MAP_YAML", help="use this map_server map (map_saver's YAML) instead of a map "
+                                                  "topic: for bags recorded without /map")
     p.add_argument("--scan-topic", metavar="T", help="sensor_msgs/LaserScan topic for person detection (default /scan)")
     p.add_argument("--odom-topic", metavar="T", help="nav_msgs/Odometry topic for the trajectory (default /odom)")
     p.add_argument("--rgb-topic", metavar="T", help="sensor_msgs/Image colour frames (laser-dot tagging, --places)")
@@ -70,10 +72,14 @@ def _options(args: argparse.Namespace):
             answers = read_answers(Path(args.answers).read_text(encoding="utf-8").splitlines())
         except (OSError, UnicodeDecodeError) as exc:
             raise IngestError(f"--answers {args.answers}: cannot read it ({exc.__class__.__name__})") from None
+    if args.map and args.map_topic:
+        raise IngestError("--map and --map-topic: give one (the map file, or the topic the map is on)")
+    if args.map and not Path(args.map).is_file():
+        raise IngestError(f"--map {args.map}: no such file (a map_server YAML, as map_saver writes it)")
     if args.places_train and not args.places:
         raise IngestError("--places-train goes with --places")
     return IngestOptions(explicit=frozenset(given.values()), rgb_topic=args.rgb_topic, depth_topic=args.depth_topic,
-                         answers=answers, places=args.places,
+                         answers=answers, places=args.places, map_file=Path(args.map) if args.map else None,
                          places_train=Path(args.places_train) if args.places_train else None,
                          base_frame=args.base_frame, camera_height=args.camera_height,
                          camera_tilt=args.camera_tilt, camera_x=args.camera_x, **topics)

@@ -68,6 +68,7 @@ class IngestOptions:
     """
 
     map_topic: str = "/map"
+    map_file: Path | None = None
     scan_topic: str = "/scan"
     odom_topic: str = "/odom"
     rgb_topic: str | None = None
@@ -401,8 +402,8 @@ def _tag_pointings(kb: Any, world: Path, sm: Any, cam: _Camera, opts: IngestOpti
 def _roles(opts: IngestOptions) -> list[Role]:
     """The topics to read; the map, the camera's and those the user named must be there."""
     named = opts.explicit
-    roles = [Role("map", opts.map_topic, MAP_TYPE, True, opts.map_topic in named),
-             Role("scan", opts.scan_topic, SCAN_TYPE, opts.scan_topic in named, opts.scan_topic in named),
+    roles = [] if opts.map_file is not None else [Role("map", opts.map_topic, MAP_TYPE, True, opts.map_topic in named)]
+    roles += [Role("scan", opts.scan_topic, SCAN_TYPE, opts.scan_topic in named, opts.scan_topic in named),
              Role("odom", opts.odom_topic, ODOM_TYPE, opts.odom_topic in named, opts.odom_topic in named)]
     roles += [Role(name, topic, (IMAGE_TYPE, COMPRESSED_TYPE), True) for name, topic in (("rgb", opts.rgb_topic),
                                                                                          ("depth", opts.depth_topic)) if topic]
@@ -449,8 +450,9 @@ def ingest(kb: Any, bag: str | Path, opts: IngestOptions = IngestOptions(),
             raise IngestError("--places needs the colour frames: name them with --rgb-topic")
         report_progress("reading the bag", 0.0)
         contents = read_bag(reader, use, bag, report_progress)
+        map_source = _map_file(contents, opts, report) if opts.map_file is not None else use["map"][0].topic
         if contents.map is None:
-            raise IngestError(f"{bag}: no message on {use['map'][0].topic}")
+            raise IngestError(f"{bag}: no message on {map_source}")
         traj = trajectory_of(contents, opts.base_frame, report.notes)
         if traj is None:
             report.notes.append(f"no odometry and no {contents.map_frame} -> {opts.base_frame} in /tf: no trajectory")
@@ -477,8 +479,9 @@ def ingest(kb: Any, bag: str | Path, opts: IngestOptions = IngestOptions(),
     report_progress("writing the world", 0.9)
     n = write_world_map(kb, sm, tags_text)
     m = sm.map
-    report.added.insert(0, f"map {m.width} x {m.height} at {m.resolution:.3f} m ({opts.map_topic} at "
-                           f"{contents.map_time - report.start:.1f} s): {len(sm.tags.areas)} areas, "
+    when = f" at {contents.map_time - report.start:.1f} s" if opts.map_file is None else ""
+    report.added.insert(0, f"map {m.width} x {m.height} at {m.resolution:.3f} m ({map_source}{when}): "
+                           f"{len(sm.tags.areas)} areas, "
                            f"{len(sm.tags.objects)} objects, {len(sm.cells.cells)} cells, "
                            f"{sm.topology.number_of_nodes()} topological nodes, {n} facts")
     if traj is not None and len(traj):
@@ -494,6 +497,16 @@ def ingest(kb: Any, bag: str | Path, opts: IngestOptions = IngestOptions(),
     if opts.places:
         report.added.append(_run_places(kb, world, cam, report, report_progress))
     return report
+
+
+def _map_file(contents: BagContents, opts: IngestOptions, report: IngestReport) -> str:
+    """Put the map file of ``--map`` (map_server's YAML) into ``contents``; its name."""
+    from mapping.occupancy import load_map
+
+    contents.map = load_map(opts.map_file)
+    contents.map_time = report.start
+    report.notes.append(f"the map is {opts.map_file} (--map), not a topic of the bag")
+    return str(opts.map_file)
 
 
 def _check_places(world: Path, opts: IngestOptions) -> None:

@@ -172,6 +172,33 @@ def test_a_bag_recorded_before_hydro_with_tf_tfmessage_gives_the_same_trajectory
     assert np.allclose(poses, want, atol=1e-3)
 
 
+def test_a_bag_without_a_map_takes_the_map_file_given_with_map(office, tmp_path, capsys):
+    """A recording started after map_server (no /map in it) plus the map_saver files:
+    the world is that of the bag with the map, and the summary says where the map came from."""
+    from semmap.cli_mapping import EXAMPLES_DIR
+    bag = bag_path(tmp_path, "mcap")
+    with BagWriter(bag, "mcap") as w:
+        for t, pose in odom_poses():
+            w.odometry("/odom", t, pose)
+            w.transforms("/tf", t, [("map", "odom", MAP_ODOM)])
+    before = snapshot(office)
+    assert main(["ingest", "-w", str(office), str(bag)]) == 2
+    assert "no topic /map" in capsys.readouterr().err
+    assert snapshot(office) == before
+    yaml = EXAMPLES_DIR / "office" / "map.yaml"
+    assert main(["ingest", "-w", str(office), str(bag), "--map", str(yaml), "--map-topic", "/map"]) == 2
+    assert "--map and --map-topic" in capsys.readouterr().err
+    assert main(["ingest", "-w", str(office), str(bag), "--map", str(tmp_path / "none.yaml")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert snapshot(office) == before
+    assert main(["ingest", "-w", str(office), str(bag), "--map", str(yaml)]) == 0
+    out = capsys.readouterr().out
+    assert f"({yaml}):" in out and "--map" in out
+    assert (office / "map.pgm").read_bytes() == (EXAMPLES_DIR / "office" / "map.pgm").read_bytes()
+    times, poses = read_poses(office / "trajectory.csv")
+    assert np.allclose(poses, [in_map(p) for _, p in odom_poses()], atol=1e-3)
+
+
 def test_two_maps_and_no_default_is_refused_naming_both(office, tmp_path, capsys):
     bag = bag_path(tmp_path, "mcap")
     with BagWriter(bag, "mcap") as w:
