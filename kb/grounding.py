@@ -11,6 +11,7 @@ through the KB's ``label/2`` facts:
 3. a relative phrase ("the window in the corridor") keeps the referents
    ``located_in/2`` the area;
 4. an instance of the named class (``instance_of/2`` through ``isa/2``);
+5. an area's name before a thing's ("the kitchen window", "the lab door"): as 3;
 
 two or more referents -> a question naming them by their area; none -> the
 nearest label offered ("Do you mean the phd room?") or a question with the
@@ -363,6 +364,34 @@ class _Found:
     area: str | None = None  # the relative phrase's area, when given
 
 
+def _in_areas(kb: Any, head: str, areas: list[str]) -> _Found:
+    """The things ``head`` names that are in one of ``areas`` (or are a door of one)."""
+    heads = _labelled(kb, head)
+    cls = None
+    if not heads:
+        cls = _class_of_phrase(kb, head)
+        heads = _instances(kb, cls) if cls else []
+    inside = [s for s in heads if any(kb.ask(term("located_in", s, a)) for a in areas)]
+    if not inside:
+        # "the door of the lab": a door is in the corridor, but it is the lab's door
+        inside = [s for s in heads if any(kb.ask(term("door_between", s, a, Var("_B"))) or
+                                          kb.ask(term("door_between", s, Var("_A"), a)) for a in areas)]
+    return _Found(inside, cls, areas[0])
+
+
+def _area_modified(kb: Any, base: str) -> _Found | None:
+    """"the kitchen window", "the lab door": an area's name before a thing's, when the
+    whole is no label (the longest area name first); None when no area starts it."""
+    words = base.split()
+    for cut in range(len(words) - 1, 0, -1):
+        areas = [s for s in _labelled(kb, " ".join(words[:cut])) if kb.ask(term("area", s))]
+        if areas:
+            found = _in_areas(kb, " ".join(words[cut:]), areas)
+            if found.symbols or found.cls:
+                return found
+    return None
+
+
 def ground_phrase(kb: Any, phrase: str) -> _Found:
     """The symbols a phrase may refer to (see the module doc for the order)."""
     base = normalise_phrase(phrase)
@@ -371,24 +400,13 @@ def ground_phrase(kb: Any, phrase: str) -> _Found:
         return found
     m = _RELATIVE.match(base)
     if m:
-        head, area_phrase = m.group("head"), m.group("area")
-        areas = [s for s in _labelled(kb, area_phrase)]
+        areas = [s for s in _labelled(kb, m.group("area"))]
         if areas:
-            heads = _labelled(kb, head)
-            cls = None
-            if not heads:
-                cls = _class_of_phrase(kb, head)
-                heads = _instances(kb, cls) if cls else []
-            inside = [s for s in heads if any(kb.ask(term("located_in", s, a)) for a in areas)]
-            if not inside:
-                # "the door of the lab": a door is in the corridor, but it is the lab's door
-                inside = [s for s in heads if any(kb.ask(term("door_between", s, a, Var("_B"))) or
-                                                  kb.ask(term("door_between", s, Var("_A"), a)) for a in areas)]
-            return _Found(inside if inside else [], cls, areas[0])
+            return _in_areas(kb, m.group("head"), areas)
     cls = _class_of_phrase(kb, base)
     if cls:
         return _Found(_instances(kb, cls), cls)
-    return found
+    return _area_modified(kb, base) or found
 
 
 def class_of_phrase(kb: Any, phrase: str) -> str | None:

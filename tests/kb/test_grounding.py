@@ -55,6 +55,18 @@ def test_normalised_spellings_ground(kb, text):
     assert g(kb, text).referents[0].symbol == "phdRoom"
 
 
+@pytest.mark.parametrize("text, want", [("go to the corridor window", "window1"), ("go to the office window", "window2")])
+def test_an_area_name_before_a_thing_names_the_one_in_that_area(kb, text, want):
+    """"the corridor window" is no label: the window located_in the corridor."""
+    r = g(kb, text)
+    assert r.grounded and r.referents[0].symbol == want
+
+
+def test_an_area_name_before_a_thing_it_does_not_hold_asks_back(kb):
+    r = g(kb, "go to the phd room window")
+    assert not r.grounded and r.question
+
+
 def test_relative_phrase_resolves_with_located_in(kb):
     r = g(kb, "check whether the window in the corridor is open")
     assert r.action is Action.INSPECT and r.referents[0].symbol == "window1"
