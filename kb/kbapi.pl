@@ -436,7 +436,8 @@ kb_solve(M, GoalText, Options, Bindings, Texts, Changes) :-
                     context(_, 'an answer is a cyclic term, such as X = f(X), which cannot be shown: ask for a part of it')))
     ),
     option(max_chars(Max), Options, inf),
-    answer_texts(Bindings, Max, Texts),
+    toplevel_bindings(Names, Shown),
+    answer_texts(Shown, Max, Texts),
     (   pending_change(M, _)
     ->  kb_take_changes(M, Changes)
     ;   Changes = "[]"
@@ -445,9 +446,48 @@ kb_solve(M, GoalText, Options, Bindings, Texts, Changes) :-
 hidden_name(Name=_) :-
     sub_atom(Name, 0, 1, _, '_').
 
+%  toplevel_bindings(+Names, -Shown): the bindings the toplevel shows, on a
+%  copy: a variable still free is named by the last query variable bound to it
+%  (X = Y shows as such, a lone free variable not at all; `_Z` names its
+%  variable but is never shown), free variables that are no query variable's
+%  show as `_` (once) or `_A`, `_B`, ... (shared).
+toplevel_bindings(Names, Shown) :-
+    copy_term(Names, Copy),
+    reverse(Copy, Reversed),
+    name_free(Reversed, Named),
+    exclude(hidden_name, Copy, Visible),
+    exclude(names_itself(Named), Visible, Shown),
+    term_singletons(Shown, Singletons),
+    maplist(=('$VAR'('_')), Singletons),
+    term_variables(Shown, Shared),
+    name_shared(Shared, 0).
+
+name_free([], []).
+name_free([Name=Value|Bindings], [Name|Named]) :-
+    var(Value), !,
+    Value = '$VAR'(Name),
+    name_free(Bindings, Named).
+name_free([_|Bindings], Named) :-
+    name_free(Bindings, Named).
+
+names_itself(Named, Name=Value) :-
+    Value == '$VAR'(Name),
+    memberchk(Name, Named).
+
+name_shared([], _).
+name_shared(['$VAR'(Name)|Vars], I) :-
+    Letter is 0'A + I mod 26,
+    (   I < 26
+    ->  format(atom(Name), '_~c', [Letter])
+    ;   N is I // 26,
+        format(atom(Name), '_~c~d', [Letter, N])
+    ),
+    I1 is I + 1,
+    name_shared(Vars, I1).
+
 answer_texts([], _, []).
 answer_texts([Name=Value|Bindings], Left, [Name=Text|Texts]) :-
-    Options = [quoted(true), portray(true), spacing(next_argument)],
+    Options = [quoted(true), portray(true), numbervars(true), spacing(next_argument)],
     (   Left == inf
     ->  true
     ;   Limit is max(0, Left),

@@ -35,6 +35,19 @@ def test_query_prints_like_the_toplevel(w, capsys):
     assert capsys.readouterr().out == "P = pose(1.0, 2.0, 0.0).\n"
 
 
+@pytest.mark.parametrize("goal, shown", [
+    ("findall(A, area(A), L)", "L = [phdRoom]."),        # a variable left free is not shown
+    ("X = Y", "X = Y."),                                 # two names of one variable
+    ("length(L, 2)", "L = [_, _]."),                     # free variables of no name
+    ("X = f(_, _Q, _Q)", "X = f(_, _Q, _Q)."),           # a hidden name still names its variable
+    ("X = f(A, B, A), B = c", "X = f(A, c, A),\nB = c."),
+])
+def test_free_variables_show_as_swipl_shows_them(w, capsys, goal, shown):
+    capsys.readouterr()
+    assert run("query", "-w", w, goal) == 0
+    assert capsys.readouterr().out == shown + "\n"
+
+
 def test_query_json_and_limit(w, capsys):
     run("assert", "-w", w, "area(lab)")
     capsys.readouterr()
