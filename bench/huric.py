@@ -11,8 +11,9 @@ FrameNet frames) and prints, per frame and overall:
 * coverage: commands parsed at all.
 
 "Robot frames" are those a wheeled base executes (DESIGN.md's first language
-table); the goals are >= 95 % identification and >= 90 % element match over
-commands made only of robot frames, and >= 90 % identification over all.
+table); the goals (issue 14), on commands never looked at, are >= 93 % element
+match over commands made only of robot frames and >= 95 % identification over
+all commands.
 The baseline, measured in the same run, is a keyword spotter that names the
 frame of the first known verb (no grammar): the ratio shows what the grammar
 adds.  The grammar was written from the FrameNet/HuRIC conventions, not from
@@ -22,10 +23,13 @@ check on sentences from other sources.
 Dev / held-out split: up to the third round the grammar was developed looking
 only at the failures of the even-numbered lines of the corpus file (lines 2, 4,
 6, ... counting from 1: *dev*).  In the fourth round the failures of lines 1, 5,
-9, ... (*dev-2*) were looked at too; lines 3, 7, 11, ... (*held-out*) have never
-been looked at, and their figures show how the grammar does on commands it was
-not written against.  *odd* (dev-2 + held-out) is the held-out half of the
-earlier rounds, kept for comparison.
+9, ... (*dev-2*) were looked at too.  In the fifth round the quarter that had
+been held out (lines 3, 7, 11, ...: *quarter*, kept for comparison) was cut in
+two: the failures of lines 3, 11, 19, ... (line % 8 == 3, *dev-3*) were looked
+at; lines 7, 15, 23, ... (line % 8 == 7, *held-out*) have never been looked at,
+and their figures (aggregates only: their failures are never printed) show how
+the grammar does on commands it was not written against.  *odd* (dev-2 +
+quarter) is the held-out half of the first three rounds, kept for comparison.
 
 Grammar + fallback: a second table scores the same halves when a command no
 grammar accepts gets the fallback's proposal (grammars/fallback.py), which the
@@ -33,8 +37,9 @@ robot confirms with the user before acting; a proposal counts as identified
 only if its frames are right, and the number of proposals and their precision
 (right / made) are printed.
 
-Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|dev-2|all]``
-(``--errors`` prints dev failures unless told otherwise); ends with one JSON line.
+Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|dev-2|dev-3]``
+(``--errors`` prints dev failures unless told otherwise; there is no choice that
+prints the held-out eighth's); ends with one JSON line.
 """
 
 from __future__ import annotations
@@ -161,12 +166,26 @@ def evaluate(rows: list[dict], fallback: bool = False) -> dict:
 
 
 def split(rows: list[dict]) -> dict[str, list[dict]]:
-    """dev (even line numbers, from 1), dev-2 (lines 1, 5, 9, ...), held-out (lines 3, 7, 11, ...),
-    and odd (dev-2 + held-out: the held-out half of the first three rounds)."""
-    return {"dev": [r for i, r in enumerate(rows, 1) if i % 2 == 0],
-            "dev-2": [r for i, r in enumerate(rows, 1) if i % 4 == 1],
-            "held-out": [r for i, r in enumerate(rows, 1) if i % 4 == 3],
-            "odd": [r for i, r in enumerate(rows, 1) if i % 2 == 1]}
+    """The parts of the corpus, by line number counted from 1.
+
+    dev (even lines), dev-2 (lines 1, 5, 9, ...), dev-3 (lines 3, 11, 19, ...),
+    held-out (lines 7, 15, 23, ...: never looked at), quarter (dev-3 +
+    held-out: the held-out part of the fourth round) and odd (dev-2 + quarter:
+    the held-out half of the first three rounds).
+    """
+    numbered = list(enumerate(rows, 1))
+    return {"dev": [r for i, r in numbered if i % 2 == 0],
+            "dev-2": [r for i, r in numbered if i % 4 == 1],
+            "dev-3": [r for i, r in numbered if i % 8 == 3],
+            "held-out": [r for i, r in numbered if i % 8 == 7],
+            "quarter": [r for i, r in numbered if i % 4 == 3],
+            "odd": [r for i, r in numbered if i % 2 == 1]}
+
+
+#: the parts whose failures ``--errors`` may print (never the held-out eighth's)
+LOOKED_AT = ("dev", "dev-2", "dev-3")
+#: the rows of the tables, in order
+PARTS = ("dev", "dev-2", "dev-3", "held-out", "quarter", "odd", "all")
 
 
 def summary(res: dict) -> dict:
@@ -177,6 +196,7 @@ def summary(res: dict) -> dict:
             "proposal_precision": pct(overall["proposals_right"], overall["proposals"]),
             "robot_identification": pct(robot["identified"], robot["commands"]),
             "robot_element_match": pct(robot["element_ok"], robot["elements"]),
+            "robot_elements": robot["elements"], "robot_elements_right": robot["element_ok"],
             "all_commands": overall["commands"],
             "all_identification": pct(overall["identified"], overall["commands"]),
             "all_element_match": pct(overall["element_ok"], overall["elements"])}
@@ -190,9 +210,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", action="store_true", help="also report each HuRIC subset")
     ap.add_argument("--errors", type=int, default=0, help="print N failures (misidentified or wrong element)")
-    ap.add_argument("--errors-from", choices=("dev", "dev-2", "all"), default="dev",
+    ap.add_argument("--errors-from", choices=LOOKED_AT, default="dev",
                     help="which part's failures --errors prints (default: dev; the held-out "
-                         "quarter's are never printed)")
+                         "eighth's are never printed)")
     args = ap.parse_args()
     if not DATA.exists():
         print(f"no corpus at {DATA}", file=sys.stderr)
@@ -244,10 +264,18 @@ def main() -> int:
         figures["split"][half] = summary(r)
     figures["split"]["all"] = summary(res)
     print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}")
-    for half in ("dev", "dev-2", "held-out", "odd", "all"):
+    for half in PARTS:
         f = figures["split"][half]
         print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
               f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}")
+    held = figures["split"]["held-out"]
+    met = {"robot_element_match": held["robot_element_match"] >= 93.0,
+           "all_identification": held["all_identification"] >= 95.0}
+    figures["goals_met_on_held_out"] = met
+    print(f"goals on the held-out eighth (never looked at): robot element match {held['robot_element_match']}% "
+          f"({held['robot_elements_right']}/{held['robot_elements']}, goal >= 93): "
+          f"{'met' if met['robot_element_match'] else 'not met'}; all-frame identification "
+          f"{held['all_identification']}% (goal >= 95): {'met' if met['all_identification'] else 'not met'}")
     # grammar + fallback: where no grammar accepts a command, the fallback's proposal
     # (which the robot has confirmed before acting) counts only if its frames are right
     figures["fallback"] = {}
@@ -256,12 +284,12 @@ def main() -> int:
     print("grammar + fallback (a proposal counts only if its frames are right):")
     print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}"
           f" {'proposals':>9} {'right':>6} {'precision%':>10}")
-    for half in ("dev", "dev-2", "held-out", "odd", "all"):
+    for half in PARTS:
         f = figures["fallback"][half]
         print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
               f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}"
               f" {f['proposals']:>9} {f['proposals_right']:>6} {f['proposal_precision']:>10}")
-    shown = res if args.errors_from == "all" else half_res[args.errors_from]
+    shown = half_res[args.errors_from]
     for text, gold, ours in shown["errors"][: args.errors]:
         if isinstance(gold, list):
             print(f"  MISS {text!r}: gold {gold} ours {ours}")

@@ -10,7 +10,12 @@ unknown name (the robot must ask back) and a question the KB cannot answer.
 * *held-out* (``questions_heldout.jsonl``, 67 items) was written first, worded as a
   stranger would, before the question grammar existed, and its failures are never
   printed: it is the estimate on unseen questions;
-* *dev* (``questions_dev.jsonl``, 65 items) is what the grammar and the answers were
+* *held-out-2* (``questions_heldout2.jsonl``, 36 items) was written later, by someone who
+  had not read the grammar, after it reached 100 % on *held-out*; its failures are never
+  printed either (first measured at 88.9 %, against 100 % on *held-out*: the grammar had
+  learnt the first set's wording).  Its twin half (the other 36 items written with it) went
+  into *dev*;
+* *dev* (``questions_dev.jsonl``, 101 items) is what the grammar and the answers were
   developed on (``--errors`` prints its failures).
 
 An item is right when the reply holds every expected word (``a|b``: either), starts
@@ -51,7 +56,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 SETS = {"dev": ROOT / "tests" / "semmap" / "questions_dev.jsonl",
-        "held-out": ROOT / "tests" / "semmap" / "questions_heldout.jsonl"}
+        "held-out": ROOT / "tests" / "semmap" / "questions_heldout.jsonl",
+        "held-out-2": ROOT / "tests" / "semmap" / "questions_heldout2.jsonl"}
 _DIAGNOSTIC = re.compile(r"at character \d|grammar|\^|unexpected (word|character)|Traceback", re.IGNORECASE)
 _METRES = re.compile(r"(\d+(?:\.\d+)?)\s*m\b")
 
@@ -208,10 +214,15 @@ def run(errors: bool = False) -> dict:
 def _latency(text: str, kb: Any, routes: Any, parse: Any, about_the_map: Any, answer: Any) -> float:
     """Milliseconds to parse ``text``, query the KB and say the answer: the best of 3 runs
     (the machine is shared: the least disturbed run is the one that measures the code)."""
+    from kb.errors import SemmapError
     best = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
-        for f in parse(text):
+        try:
+            frames = parse(text)
+        except SemmapError:
+            frames = []  # no parse: the reply is "I did not understand", its time is the parse's
+        for f in frames:
             if about_the_map(f):
                 answer(kb, f, routes=routes)
         best = min(best, (time.perf_counter() - t0) * 1000)

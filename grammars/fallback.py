@@ -417,6 +417,10 @@ def _choose_frame(verb: str, toks: list[_Tok], i: int) -> FrameName:
     return frame
 
 
+#: words a thing's noun phrase starts with ("move the chair", "move it")
+_THING_START = frozenset("the a an this that these those my your his her our their it them".split())
+
+
 def _propose_clause(text: str, toks: list[_Tok]) -> list[Frame]:
     # the first known verb that is not negated
     for i, t in enumerate(toks):
@@ -452,6 +456,8 @@ def _propose_clause(text: str, toks: list[_Tok]) -> list[Frame]:
             frame = F.COTHEME  # "walk with me to the kitchen"
             k = words.index("with")
             rest = rest[k:]
+        if frame is F.MOTION and verb == "move" and rest and rest[0].word in _THING_START:
+            frame = F.BRINGING  # "move the chair": a thing moved (HuRIC's Bringing), not a place to go to
         if frame is F.ARRIVING and rest and rest[0].word in ("to", "at", "in") and verb in ("get", "arrive"):
             pass
         els = _elements(frame, _phrases(rest, frame is F.CHANGE_OPERATIONAL_STATE), text)

@@ -232,7 +232,7 @@ _PORTALS = frozenset(
 #: words after which a noun phrase's head has been said: "the door | on the right"
 _HEAD_END = frozenset(
     "in on at near inside behind under beside between above below beneath next close nearest "
-    "outside opposite with of that which who where to from for and or".split()
+    "outside opposite by with of that which who where to from for and or".split()
 )
 
 #: nouns naming a person: "to the person in the hall" is who receives, not where to
@@ -325,7 +325,8 @@ class FrameBuilder(Transformer):
     def frame(self, name: FrameName, children: list, rename: dict | None = None) -> list[Frame]:
         """One frame from a rule's children, followed by the frames nested in its elements."""
         parts = list(_flatten(children))
-        lu = next((p for p in parts if isinstance(p, _Lu)), None)
+        # the frame's own verb is said last: "go and check the window" is evoked by "check"
+        lu = next((p for p in reversed(parts) if isinstance(p, _Lu)), None)
         elements = []
         nested: list[Frame] = []
         last: tuple[str, int] | None = None  # (element, start) of the element just added
@@ -400,6 +401,37 @@ def _cut_relative(frames: list[Frame], element: str) -> list[Frame]:
     return frames
 
 
+#: where a noun phrase's place phrases begin: "the box | on the table | on the couch"
+_PLACE_PHRASE = re.compile(r"\s+(?=(?:on|onto|near|next\s+to|in|at|inside|under|behind|beside|from)\s)",
+                           re.IGNORECASE)
+#: a place phrase that says where a thing goes once an "on" phrase has said where it lies
+_GOAL_AFTER_ON = re.compile(r"^(?:on|onto|near|next\s+to)\s", re.IGNORECASE)
+
+
+def _taken_somewhere(frames: list[Frame]) -> list[Frame]:
+    """"take the box on the table on the couch": BRINGING, GOAL "on the couch".
+
+    A thing lies on one surface, so a second place phrase after an "on" phrase
+    ("on the couch", "near the wine glass") cannot say where it is: it says where
+    it goes, and "take" is then BRINGING (as FrameNet and HuRIC annotate it).  The
+    THEME stops before a relative clause ("the laptop | that is on the table"),
+    whose BEING_LOCATED keeps only the first phrase.  "on the table in the living
+    room" stays TAKING: a room holds the table.
+    """
+    head = frames[0]
+    theme = head.get("THEME") or ""
+    parts = _PLACE_PHRASE.split(theme)
+    if head.lexical_unit != "take" or head.get("SOURCE") or len(parts) < 3 \
+            or not parts[-2].lower().startswith("on ") or not _GOAL_AFTER_ON.match(parts[-1]):
+        return frames
+    goal = parts[-1]
+    kept = _RELATIVE_CLAUSE.sub("", theme[: len(theme) - len(goal)].rstrip())
+    nested = [Frame(f.name, tuple((n, sp[: -len(goal)].rstrip() if n == "LOCATION" and sp.endswith(" " + goal)
+                                   else sp) for n, sp in f.elements), f.lexical_unit, f.text)
+              if f.name is FrameName.BEING_LOCATED else f for f in frames[1:]]
+    return [Frame(FrameName.BRINGING, (("THEME", kept), ("GOAL", goal)), head.lexical_unit, head.text), *nested]
+
+
 def _frame_method(name: FrameName, rename: dict | None = None):
     def method(self: FrameBuilder, children: list) -> list[Frame]:
         return self.frame(name, children, rename)
@@ -432,7 +464,9 @@ class MotionFrames(FrameBuilder):
             return n
         frames[0] = _renamed(frames[0], name_of)
         return frames
-    taking = _frame_method(FrameName.TAKING)
+    def taking(self, children: list) -> list[Frame]:
+        """A TAKING frame, or BRINGING for "take X on Y on Z" (see :func:`_taken_somewhere`)."""
+        return _taken_somewhere(self.frame(FrameName.TAKING, children))
     def placing(self, children: list) -> list[Frame]:
         """A PLACING frame, or CHANGE_OPERATIONAL_STATE for "put the tv on"."""
         frames = self.frame(FrameName.PLACING, children)
@@ -504,7 +538,7 @@ class MotionFrames(FrameBuilder):
         return _Unknown(meta.start_pos, meta.end_pos)
 
     def start(self, children: list) -> Frames:
-        # "let 's go": the THEME of the motion that follows
+        # "let 's go", "can you go", "shall we go": who moves is the THEME of the motion that follows
         frames = []
         unknown: list[str] = []
         us: str | None = None

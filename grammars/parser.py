@@ -233,7 +233,9 @@ def _reread_keywords_as_words(lark: Lark, text: str) -> "object | None":
                     return interactive.feed_eof(interactive.lexer_thread.state.last_token)
                 if (token.type not in ("WORD", "NAME") and "WORD" in interactive.choices()
                         and _OPEN_WORD.fullmatch(token.value) and token.value.lower() not in _NEVER_NOUNS):
-                    choices.append((interactive.copy(deepcopy_values=False), Token.new_borrow_pos("WORD", token.value, token)))
+                    # a deep copy: Lark reuses an inlined child's list as its parent's, so a shallow copy
+                    # of the value stack would see the failed reading's words
+                    choices.append((interactive.copy(deepcopy_values=True), Token.new_borrow_pos("WORD", token.value, token)))
             else:
                 token, pending = pending, None
             interactive.feed_token(token)

@@ -26,9 +26,11 @@ Examples:
 
 from __future__ import annotations
 
+import contextvars
 import math
+import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from grammars.frames import Frame, FrameName
@@ -68,6 +70,8 @@ class Answer:
         goal: the Prolog goal the answer came from (None when nothing was asked of the KB).
         grounding: the element's grounding when the robot asks back (``grounding.question``).
         changed: True when a stated fact changed the world.
+        referents: the things the answer is about, as its elements named them (what a
+            next "it" or "there" refers to: :class:`semmap.mentions.Mentions`).
     """
 
     frame: Frame
@@ -75,6 +79,7 @@ class Answer:
     goal: Compound | None = None
     grounding: Grounding | None = None
     changed: bool = False
+    referents: tuple[Referent, ...] = ()
 
     @property
     def asks(self) -> bool:
@@ -86,7 +91,7 @@ class Answer:
         if self.grounding is not None:
             return self.grounding
         action = Action.ANSWER if self.frame.question else Action.STATE
-        return Grounding(self.frame, action, goal=self.goal)
+        return Grounding(self.frame, action, self.referents, goal=self.goal)
 
 
 def about_the_map(frame: Frame) -> bool:
@@ -221,12 +226,19 @@ class _Ask(Exception):
         self.grounding = grounding
 
 
+#: the referents grounded while one :func:`answer` runs (None outside it)
+_GROUNDED: contextvars.ContextVar[list[Referent] | None] = contextvars.ContextVar("grounded", default=None)
+
+
 def _symbol(kb: Any, frame: Frame, element: str) -> str:
     """The one world symbol an element names, or raise _Ask with the clarification question."""
     r = resolve(kb, frame, element, Action.ANSWER if frame.question else Action.STATE)
     if isinstance(r, Grounding):
         raise _Ask(r)
     assert isinstance(r, Referent) and r.symbol
+    grounded = _GROUNDED.get()
+    if grounded is not None:
+        grounded.append(r)
     return r.symbol
 
 
@@ -472,8 +484,34 @@ def _say_value(key: str, value: Any) -> str:
 
 
 def _yes_no(kb: Any, frame: Frame) -> Answer:
-    """is X open / on / red / wooden (STATE_OF_ENTITY, COLOR, SUBSTANCE asked with a value)."""
-    s = _symbol(kb, frame, "ENTITY")
+    """is X open / on / red / wooden (STATE_OF_ENTITY, COLOR, SUBSTANCE asked with a value);
+    "are the armchairs green": asked of each, yes only if yes for all."""
+    symbols = _symbols(kb, frame, "ENTITY")
+    if len(symbols) == 1:
+        return _yes_no_one(kb, frame, symbols[0])
+    answers = [_yes_no_one(kb, frame, s) for s in symbols]
+    said = (frame.get("COLOR") or frame.get("SUBSTANCE") or frame.get("STATE") or "").lower()
+    phrase = normalise_phrase(frame.get("ENTITY") or "")
+    every = "both" if len(symbols) == 2 else f"all {len(symbols)}"
+    if all(a.reply.startswith("Yes") for a in answers):
+        return Answer(frame, f"Yes, {every} {phrase} are {said}.", answers[0].goal)
+    if not any(re.match(r"^(?:Yes|No), ", a.reply) for a in answers):
+        return Answer(frame, f"I don't know whether the {phrase} are {said}: the map says nothing about it.",
+                      answers[0].goal)
+    groups: dict[str, list[str]] = {}  # what is said of a thing -> the things it is said of
+    for s, a in zip(symbols, answers):
+        m = re.match(rf"^(?:Yes|No), {re.escape(_the(kb, s))} is (.+?)\.?$", a.reply)
+        groups.setdefault(m.group(1) if m else a.reply.rstrip("."), []).append(s)
+    lead = "No" if all(a.reply.startswith("No") for a in answers) else "Not all of them"
+    if len(groups) == 1 and lead == "No" and re.match(r"^(?:Yes|No), ", answers[0].reply):
+        return Answer(frame, f"No, {every} {phrase} are {next(iter(groups))}.", answers[0].goal)
+    parts = [f"{_listing([_the(kb, s) for s in ss])} {'is' if len(ss) == 1 else 'are'} {v}"
+             if re.match(r"^(?:Yes|No), ", answers[symbols.index(ss[0])].reply) else v for v, ss in groups.items()]
+    return Answer(frame, f"{lead}: " + "; ".join(parts) + ".", answers[0].goal)
+
+
+def _yes_no_one(kb: Any, frame: Frame, s: str) -> Answer:
+    """The yes/no answer of :func:`_yes_no` for one thing ``s``."""
     the = _the(kb, s)
     if frame.name is FrameName.COLOR:
         key, want = "color", (frame.get("COLOR") or "").lower()
@@ -723,8 +761,19 @@ def answer(kb: Any, frame: Frame, *, routes: Router | None = None) -> Answer:
             "how far" and "the way to"; None in a world without a metric map.
 
     Never raises for a bad or unknown name: the answer then asks back
-    (:attr:`Answer.asks`) or says what the robot does not know.
+    (:attr:`Answer.asks`) or says what the robot does not know.  The things the
+    elements named are the answer's :attr:`Answer.referents`.
     """
+    grounded: list[Referent] = []
+    token = _GROUNDED.set(grounded)
+    try:
+        said = _answer(kb, frame, routes)
+    finally:
+        _GROUNDED.reset(token)
+    return replace(said, referents=tuple(grounded)) if grounded and not said.asks else said
+
+
+def _answer(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     how = _state if not frame.question else _ANSWERS.get(frame.name)
     if how is None:
         return Answer(frame, f"I cannot answer a {frame.name.value.lower()} question yet.")

@@ -48,6 +48,7 @@ from mapping.planning import NoRouteError, plan_route
 from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
+from semmap.mentions import Mentions
 from semmap.questions import about_the_map
 from semmap.placego import drive_over_places, with_place_route
 from semmap.pnpexec import SAYS, after_action, look_for_person, person_lost, preempted, schedule
@@ -297,6 +298,7 @@ class RobotSession:
         self.parser = _StateParser(parser or default_parser(), self)
         self.dialogue = Dialogue(kb, RobotExecutor(self), self.parser)  # type: ignore[arg-type]
         self.dialogue.routes = self._question_route  # "how far is the lab?", "how do I get to ...?"
+        self.mentions = Mentions(kb)  # what "it", "that", "there" in a question refer to
         self.observation: DotObservation | None = None
         self.signature: Signature | None = None
         self.following = False
@@ -679,6 +681,7 @@ class RobotSession:
         self.place_route = None
         turn = with_place_route(self, self._handle((line or "").strip()))
         self._save_pose()
+        self.mentions.note(turn)
         self.log.append(turn)
         return turn
 
@@ -724,7 +727,7 @@ class RobotSession:
         """Carry out parsed frames (or, ``confirmed``, the fallback's frames the user said yes to)."""
         if any(about_the_map(f) for f in frames):
             # a question answered from the KB, or a fact noted: the plan's state stays as it is
-            return self._prefixed(lead, with_unknown(self.dialogue.act(text, frames), frames))
+            return self._prefixed(lead, with_unknown(self.dialogue.act(text, self.mentions.resolve(frames)), frames))
         turn = self._act_on_the_robot(text, frames[0]) if len(frames) == 1 else None
         if turn is not None:
             return self._prefixed(lead, with_unknown(turn, frames))
@@ -757,7 +760,7 @@ class RobotSession:
             return None
         if not frames or not all(f.question for f in frames):
             return None
-        return self.dialogue.act(text, frames)
+        return self.dialogue.act(text, self.mentions.resolve(frames))
 
     def _question_route(self, source: Any, target: Any) -> Any:
         """The route a question asks about: from the robot (``source`` None) or from a named place."""
