@@ -37,6 +37,7 @@ from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
 from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
 from kb.terms import Compound
+from semmap.mentions import Mentions
 from semmap.questions import about_the_map, answer
 
 __all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
@@ -144,6 +145,9 @@ class Dialogue:
         self.routes = None
         #: say the parser's diagnostic too when nothing parses (``--debug`` or ``SEMMAP_DEBUG=1``)
         self.debug = os.environ.get("SEMMAP_DEBUG") == "1"
+        #: what "it", "that", "there" in a question said to :meth:`handle` refer to (the robot
+        #: session keeps its own and calls :meth:`act` with the frames resolved)
+        self.mentions = Mentions(kb)
 
     # -- the one entry point
     def handle(self, line: str) -> Turn:
@@ -152,10 +156,13 @@ class Dialogue:
         if not text:
             return Turn(line or "", action="NONE", reply="Say a command, for instance 'go to the kitchen'.")
         if self.proposal is not None:
-            return self._confirm(text)
-        if self.pending is not None:
-            return self._answer(text)
-        return self._command(text)
+            turn = self._confirm(text)
+        elif self.pending is not None:
+            turn = self._answer(text)
+        else:
+            turn = self._command(text)
+        self.mentions.note(turn)
+        return turn
 
     def act(self, text: str, frames: list[Frame]) -> Turn:
         """Ground and carry out ``frames`` (already parsed, or a confirmed proposal) said as ``text``."""
@@ -179,7 +186,7 @@ class Dialogue:
                 return Turn(text, action="NOT_UNDERSTOOD", reply=reply + (f" [debug: {exc}]" if self.debug else ""))
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
-        return with_unknown(self._run(text, frames), frames)
+        return with_unknown(self._run(text, self.mentions.resolve(frames)), frames)
 
     def not_understood(self, text: str) -> str:
         """"I did not understand", and the closest thing the robot can do: a place or thing the

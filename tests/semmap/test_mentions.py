@@ -76,3 +76,14 @@ def test_the_repl_resolves_it_too(office):
         repl.feed("what colour is it?")
     lines = out.getvalue().splitlines()
     assert any(line.startswith("The whiteboard is white") for line in lines), lines
+
+
+def test_a_dialogue_without_the_robot_resolves_it_too(office):
+    """``semmap run --no-robot`` and the REPL on a world without a map talk through
+    :class:`semmap.dialogue.Dialogue` alone: "it" is the last thing asked about there too."""
+    from semmap.dialogue import Dialogue
+    with WorldKB.open(office, readonly=True) as kb:
+        d = Dialogue(kb)
+        assert "meeting room" in d.handle("where is the whiteboard?").reply
+        assert d.handle("what colour is it?").reply.startswith("The whiteboard is white")
+        assert d.handle("what is in there?").reply.startswith("In the meeting room there")
