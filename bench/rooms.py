@@ -1,19 +1,22 @@
 """Benchmark: the Room Map Builder on the real floor plans of ../shared/data/rooms/.
 
 For every map (plain and ``_furnitures``), read as a map_server map at 0.05 m/px (>= 250
-free, < 250 occupied), with one area tag per ground-truth room at its most interior point
-(the maximum of the distance transform inside the room), run ``build_room_map``
+free, < 250 occupied), with one area tag per ground-truth room, either at its most
+interior point (``centre``: the maximum of the distance transform inside the room) or at
+a seeded random free point with >= 0.3 m clearance (``random``), run ``build_room_map``
 
 * with doors: each connected doorway piece of the ground truth (free in the map, black in
   the ``_gt_segmentation`` image) turned into a :class:`DoorLine`;
 * without doors;
 
-and, as the baseline, ``cv2.watershed`` alone on the same map with the same markers (and
-the same door lines drawn in, in the door runs). Prints recall and precision as
-../shared/data/README.md defines them, per map and averaged, with the time per map and
-the ratio to the baseline, then one JSON line of all figures.
+and, as the baseline in the same run, on the same map, tags and door lines, the earlier
+method (``method="watershed"``: a watershed of the clearance from the tags' pixels).
+Prints recall and precision as ../shared/data/README.md defines them, per map and
+averaged per split (development / held-out), with the time per map, then one JSON line
+of all figures.
 
-Usage: ``python bench/rooms.py [--maps NAME ...] [--no-furniture]``
+Usage: ``python bench/rooms.py [--split all|dev|held-out] [--tags centre random]
+[--maps NAME ...] [--no-furniture]``
 """
 
 from __future__ import annotations

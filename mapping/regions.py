@@ -18,12 +18,16 @@ module holds both.
    shows it (a union-find over the edges). A region holding one tag is that tag's,
    wherever in it the tag stands: near a wall, in a corner, in the doorway (a watershed
    seeded at the tag's pixel gives such a tag only what its neighbours' floods leave
-   over: the 0 m² areas of earlier builds). A region holding several tags is split
-   between them by a flood of the clearance from their basins, coarsened so that they
-   meet at the narrowest passage between them, or half-way where the clearance is even;
-   two tags in one basin first split it half-way (a flat flood). Last, every untagged
-   region joins the area it reaches by the widest way (a watershed of the clearance
-   from all the areas so far), as the earlier method did from the tags' pixels.
+   over: the 0 m² areas of earlier builds), as far as the region's basins are of the
+   tag's kind: open floor for a tag on open floor, passages and nooks for a tag in a
+   passage (a corridor's tag does not take the hall it opens onto). A region holding
+   several tags is split between them by a flood of the clearance from their basins:
+   at the narrowest passage between them; where that starves a tag, coarsened so that
+   they meet half-way where the clearance is even; two tags in one basin first split
+   it half-way (a flat flood). Last, everything no tag claimed (untagged regions, the
+   basins of another kind) goes to the area it reaches by the widest way: a watershed
+   of the clearance from the areas so far, as the earlier method flooded from the
+   tags' pixels.
 
 Untagged free space that no tag reaches (another piece between walls and door lines)
 belongs to no area.
@@ -36,6 +40,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 __all__ = ["SPECK_M2", "NECK_RATIO", "NECK_DEPTH_M", "Basins", "Assignment", "basins",
            "assign", "despeckle", "flood"]
@@ -56,8 +62,16 @@ taken as one when a region is split between its tags: differences of clearance b
 0.2 m are no passage, so such parts meet half-way."""
 
 _FAIR_SHARE = 0.4
-"""A split of a region that leaves a tag less than this share of an even split is taken
-as no passage dividing it (see ``_split_region``)."""
+"""A split of a region that leaves a tag less than this share of an even split (and
+less than :data:`_ROOM_M2`) starves it (see ``_split_region``)."""
+
+_ROOM_M2 = 5.0
+"""A part of at least this size (m²) is a room of its own even when it is less than a
+fair share (see ``_split_region``)."""
+
+_OPEN_SHARE = 0.5
+"""A basin whose peak clearance is below this share of its region's peak is a passage
+or a nook of the region (thin), not its open floor (see ``_claims``)."""
 
 _SENTINEL = np.int32(2**31 - 1)
 """Watershed marker of the walls away from free space (never a label)."""
@@ -348,10 +362,15 @@ def _keys(peak: np.ndarray, edges: np.ndarray, saddle: np.ndarray) -> np.ndarray
 
 def _regions(peak: np.ndarray, edges: np.ndarray, saddle: np.ndarray) -> np.ndarray:
     """The region (root basin) of each basin: basins joined across every edge that is no
-    neck for the component the merges have grown so far (Kruskal, largest key first)."""
+    neck for the component the merges have grown so far (Kruskal, largest key first; of
+    equal keys, the edge whose larger peak is smaller first)."""
     uf = _UnionFind(peak.size)
     top = peak.astype(np.float64).copy()       # the peak of each component, at its root
-    for k in np.argsort(-_keys(peak, edges, saddle), kind="stable"):
+    keys = _keys(peak, edges, saddle)
+    # Equal keys: the edge to the neighbour of nearer peak first, so the plateaus of a
+    # corridor broken into basins join each other before a wider space they open onto.
+    high = np.maximum(peak[edges[:, 0]], peak[edges[:, 1]]) if edges.size else saddle
+    for k in np.lexsort((high, -keys)):
         ra, rb = uf.find(int(edges[k, 0])), uf.find(int(edges[k, 1]))
         if ra == rb:
             continue
@@ -410,61 +429,110 @@ def _split_shared_basins(b: Basins, seeds: list[tuple[int, int]], basin_of: np.n
 
 
 def _split_region(region_img: np.ndarray, box: tuple[slice, slice], region: int,
-                  labels: np.ndarray, alt: np.ndarray, core: np.ndarray,
-                  tag_pixels: dict[int, tuple[int, int]], markers: np.ndarray,
-                  owner: np.ndarray) -> None:
+                  labels: np.ndarray, b: Basins, core: np.ndarray,
+                  tag_pixels: dict[int, tuple[int, int]], markers: np.ndarray) -> None:
     """Write into ``markers`` the pixels of ``region`` (inside ``box``) split between the
     tag basins ``core`` (basin -> 1-based tag).
 
-    The split floods the altitude, coarsened to :data:`_SPLIT_LEVELS`, from the basins,
-    so the parts meet at the narrowest passage between the tags, or half-way where the
-    clearance is even. When that leaves a tag less than :data:`_FAIR_SHARE` of an even
-    share, no passage divides the region (an open hall, pillars in it): the tags split
-    it half-way between them (a flat flood from their pixels) instead. ``owner`` (basin
-    -> 1-based tag) gets, for each basin of the region, the tag holding most of it.
+    The split floods the altitude from the tags' basins, so the parts meet at the
+    narrowest passage between them (the earlier watershed, from each tag's basin rather
+    than its pixel). When that leaves a tag less than a fair share (:data:`_FAIR_SHARE`
+    of an even split, and less than :data:`_ROOM_M2`), the altitude is coarsened to
+    :data:`_SPLIT_LEVELS`: differences of clearance below 0.2 m are no passage, so such
+    parts meet half-way. When a tag is still starved and its part is open floor (its
+    peak at least :data:`_OPEN_SHARE` of the region's: an arena of pillars, no passage
+    divides it), the tags split the region half-way between their pixels (a flat flood).
+    A starved tag in a passage or nook keeps its part: the open room beside it is not
+    its.
     """
     inside = region_img[box] == region
     seeds = np.where(inside, core[labels[box]], 0).astype(np.int32)
-    part = flood(alt[box] // np.uint8(_SPLIT_LEVELS), inside, seeds)
     tags = sorted(tag_pixels)
-    share = np.bincount(part[inside], minlength=max(tags) + 1)[tags]
-    if share.min() < _FAIR_SHARE * inside.sum() / len(tags):
-        seeds = np.zeros(inside.shape, np.int32)
-        r0, c0 = box[0].start, box[1].start
-        for t, (r, c) in tag_pixels.items():
-            seeds[r - r0, c - c0] = t
-        part = flood(np.zeros(inside.shape, np.uint8), inside, seeds)
+    res = b.resolution
+    small = min(_FAIR_SHARE * inside.sum() / len(tags), _ROOM_M2 / (res * res))
+    for levels in (1, _SPLIT_LEVELS):
+        part = flood(b.altitude[box] // np.uint8(levels), inside, seeds)
+        share = np.bincount(part[inside], minlength=max(tags) + 1)[tags]
+        if share.min() >= small:
+            break
+    else:
+        clear = b.clearance[box][inside]
+        starved = part[inside] == tags[int(np.argmin(share))]
+        if starved.any() and clear[starved].max() >= _OPEN_SHARE * clear.max():
+            seeds = np.zeros(inside.shape, np.int32)
+            r0, c0 = box[0].start, box[1].start
+            for t, (r, c) in tag_pixels.items():
+                seeds[r - r0, c - c0] = t
+            part = flood(np.zeros(inside.shape, np.uint8), inside, seeds)
     markers[box][inside] = part[inside]
-    # Each basin of the region belongs to the area holding most of it.
-    lab = labels[box][inside].astype(np.int64)
-    top = max(tag_pixels) + 1
-    votes = np.bincount(lab * top + part[inside], minlength=(int(lab.max()) + 1) * top)
-    votes = votes.reshape(-1, top)
-    votes[:, 0] = 0
-    ids = np.unique(lab)
-    owner[ids] = votes[ids].argmax(axis=1)
 
 
-def _join_untagged(labels: np.ndarray, markers: np.ndarray, owner: np.ndarray,
-                   edges: np.ndarray, saddle: np.ndarray) -> np.ndarray:
-    """Labels where every basin left without an area (``owner`` 0) joins, whole, the
-    area it reaches by the widest way: Kruskal over the basins' edges, widest saddle
-    first, never joining two areas."""
-    n = owner.size
-    if owner[1:].all():
+def _claims(peak: np.ndarray, roots: np.ndarray, basin_of: np.ndarray,
+            lut: np.ndarray) -> np.ndarray:
+    """bool per basin: the basins a region's only tag claims outright (``lut`` > 0).
+
+    A tag claims the basins of its region that are of its kind: when it stands on the
+    region's open floor (its basin's peak at least :data:`_OPEN_SHARE` of the region's
+    peak), the open basins; when it stands in a passage that opens onto a wider space
+    (a corridor into a hall), the thin ones (passages, nooks). The rest of the region is
+    left to the watershed of :func:`assign`, so a hall reached by a wide opening from a
+    tagged hall is not taken by a corridor's tag, nor a doorway's basin by the room
+    beside it.
+    """
+    top = np.zeros(peak.size)
+    np.maximum.at(top, roots, peak)
+    thin = peak < _OPEN_SHARE * top[roots]
+    tagged = basin_of[basin_of > 0]
+    in_passage = np.zeros(peak.size, bool)
+    in_passage[roots[tagged[thin[tagged]]]] = True
+    mine = np.where(in_passage[roots], thin, ~thin)
+    mine[tagged] = True
+    return mine & (lut > 0)
+
+
+def _flood_rest(alt: np.ndarray, labels: np.ndarray, markers: np.ndarray,
+                edges: np.ndarray, assigned: np.ndarray) -> np.ndarray:
+    """``markers`` (consumed) with every basin not ``assigned`` flooded from them: a
+    watershed of ``alt``, so each such pixel takes the area it reaches by the widest way.
+
+    The basins are flooded one group of adjacent ones at a time, inside the group's
+    bounding box: a label reaches a group only through the group itself, so this is one
+    flood of the whole map at the cost of the groups' boxes. A group touching no
+    assigned basin (free space no tag reaches) stays 0.
+    """
+    n = assigned.size
+    rest = ~assigned
+    rest[0] = False
+    if not rest.any():
         return markers
-    uf = _UnionFind(n)
-    area = owner.copy()
-    for k in np.argsort(-saddle, kind="stable"):
-        ra, rb = uf.find(int(edges[k, 0])), uf.find(int(edges[k, 1]))
-        if ra == rb or (area[ra] and area[rb]):
+    both = rest[edges[:, 0]] & rest[edges[:, 1]]
+    graph = coo_matrix((np.ones(int(both.sum())), (edges[both, 0], edges[both, 1])),
+                       shape=(n, n))
+    _, group = connected_components(graph, directed=False)
+    reached = np.zeros(n, bool)             # groups next to an area
+    touch = rest[edges[:, 0]] != rest[edges[:, 1]]
+    ends = edges[touch]
+    reached[group[np.where(rest[ends[:, 0]], ends[:, 0], ends[:, 1])]] = True
+    group = np.where(rest & reached[group], group + 1, 0)
+    boxes: dict[int, list[int]] = {}
+    h, w = labels.shape
+    for bid, box in enumerate(ndimage.find_objects(labels), start=1):
+        g = int(group[bid]) if bid < n else 0
+        if box is None or g == 0:
             continue
-        if not area[ra]:
-            ra, rb = rb, ra
-        uf.parent[rb] = ra
-    lut = np.asarray([area[uf.find(i)] for i in range(n)], np.int32)
-    lut[0] = 0
-    return np.where(markers > 0, markers, lut[labels]).astype(np.int32)
+        r0, r1, c0, c1 = box[0].start, box[0].stop, box[1].start, box[1].stop
+        if g in boxes:
+            b = boxes[g]
+            b[0], b[1], b[2], b[3] = min(b[0], r0), max(b[1], r1), min(b[2], c0), max(b[3], c1)
+        else:
+            boxes[g] = [r0, r1, c0, c1]
+    for g, (r0, r1, c0, c1) in boxes.items():
+        r0, r1, c0, c1 = max(r0 - 1, 0), min(r1 + 1, h), max(c0 - 1, 0), min(c1 + 1, w)
+        sub = group[labels[r0:r1, c0:c1]] == g
+        mk = markers[r0:r1, c0:c1]
+        part = flood(alt[r0:r1, c0:c1], sub | (mk > 0), np.where(sub, 0, mk).astype(np.int32))
+        mk[sub] = part[sub]
+    return markers
 
 
 def assign(b: Basins, seeds: list[tuple[int, int]]) -> Assignment:
@@ -483,14 +551,14 @@ def assign(b: Basins, seeds: list[tuple[int, int]]) -> Assignment:
         if basin_of[i] > 0:       # a tag on a speck of free space no basin holds: no area
             groups.setdefault(int(r), []).append(i)
     shared = [g for g in groups.values() if len(g) > 1]
-    # Markers: a region holding one tag is that tag's outright; a region holding
-    # several is split between their basins (see _split_region).
+    # Markers: a region holding one tag is that tag's (the basins of its kind, see
+    # _claims); a region holding several is split between their basins (_split_region).
     lut = np.zeros(n, np.int32)
     for g in groups.values():
         if len(g) == 1:
             lut[roots == roots[basin_of[g[0]]]] = g[0] + 1
+    lut[~_claims(peak, roots, basin_of, lut)] = 0
     markers = lut[labels]
-    owner = lut.copy()
     if shared:
         region_img = roots.astype(np.int32)[labels]
         region_img[labels == 0] = 0
@@ -500,11 +568,15 @@ def assign(b: Basins, seeds: list[tuple[int, int]]) -> Assignment:
             for i in g:
                 core[basin_of[i]] = i + 1
             reg = int(region_of[g[0]])
-            _split_region(region_img, boxes[reg - 1], reg, labels, b.altitude, core,
-                          {i + 1: seeds[i] for i in g}, markers, owner)
+            _split_region(region_img, boxes[reg - 1], reg, labels, b, core,
+                          {i + 1: seeds[i] for i in g}, markers)
         del region_img
-    # Every untagged region joins the area it reaches by the widest way.
-    out = _join_untagged(labels, markers, owner, edges, saddle)
+    # The rest (untagged regions, basins no tag claimed) goes to the area it reaches by
+    # the widest way: a watershed of the clearance from the areas so far.
+    assigned = lut > 0
+    for g in shared:
+        assigned[roots == region_of[g[0]]] = True
+    out = _flood_rest(b.altitude, labels, markers, edges, assigned)
     clear_at = np.asarray([float(b.clearance[r, c]) for r, c in seeds])
     k = max(int(round(1.0 / b.resolution)), 1)
     h, w = labels.shape

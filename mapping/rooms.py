@@ -3,9 +3,10 @@
 A wall line is drawn across each tagged door; then the free space is split into areas,
 one per area tag, by :mod:`mapping.regions`: basins of clearance merged into regions
 where no neck divides them; each tag takes the region it stands in, wherever in it it
-stands (near a wall, in a corner, in a doorway); a region holding several tags is split
-between them at the narrowest passage or half-way; untagged regions join the area they
-reach by the widest way. Free space that no tag can reach (another piece between walls
+stands (near a wall, in a corner, in a doorway), as far as its basins are of the tag's
+kind (open floor, or passage); a region holding several tags is split between them at
+the narrowest passage or half-way; the leftover free space (untagged regions) goes,
+pixel by pixel, to the area it reaches by the widest way. Free space that no tag can reach (another piece between walls
 and door lines) belongs to no area (label 0). ``method="watershed"`` keeps the earlier
 method (a watershed of the negated clearance seeded at the tags' pixels) as the
 benchmark's baseline.

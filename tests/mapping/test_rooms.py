@@ -192,6 +192,50 @@ def test_every_free_pixel_a_tag_reaches_gets_an_area():
     assert rm.labels.max() <= len(seeds) and rm.labels.min() == 0
 
 
+def _hall_wing_corridor() -> np.ndarray:
+    """0.1 m/px: a 10 x 10 m hall; a 8 x 8 m wing east of it through a 5 m opening; a
+    1.2 m wide corridor, 6 m long, leaving the wing's east wall as wide as its mouth."""
+    img = np.zeros((104, 250), np.uint8)
+    img[2:102, 2:102] = 255                     # hall
+    img[27:77, 102] = 255                       # the 5 m opening
+    img[12:92, 103:183] = 255                   # wing
+    img[46:58, 183:243] = 255                   # corridor
+    return img
+
+
+def test_a_corridors_tag_leaves_the_untagged_hall_it_opens_onto_to_the_wider_way():
+    m = from_image(_hall_wing_corridor(), resolution=0.1)
+    top = m.height * 0.1
+    rm = build_room_map(m, [("hall", 2.0, top - 8.0), ("corridor", 21.0, top - 5.2)])
+    # The untagged wing is leftover free space: it goes, whole, to the area it reaches
+    # by the widest way (the hall, 5 m), not to the corridor whose mouth opens on it.
+    assert (rm.labels[12:92, 103:183] == rm.label_of("hall")).all()
+    assert (rm.labels[46:58, 190:243] == rm.label_of("corridor")).all()
+    assert ((rm.labels > 0) == m.free).all()    # every free pixel has an area
+
+
+def _room_and_passage() -> np.ndarray:
+    """0.1 m/px: an 8 x 8 m room; a passage 1.6 m wide and 2.5 m long leaving it through
+    an opening as wide as itself, ending at a 0.8 m door into a 3 x 3 m room."""
+    img = np.zeros((90, 150), np.uint8)
+    img[2:82, 2:82] = 255                       # room
+    img[34:50, 82:107] = 255                    # passage
+    img[38:46, 107] = 255                       # door
+    img[27:57, 108:138] = 255                   # small room
+    return img
+
+
+def test_a_tag_in_a_short_passage_does_not_cut_the_open_room_beside_it():
+    m = from_image(_room_and_passage(), resolution=0.1)
+    top = m.height * 0.1
+    rm = build_room_map(m, [("room", 1.0, top - 1.0), ("passage", 9.5, top - 4.2),
+                            ("small", 12.3, top - 4.2)])
+    # The passage's tag gets less than a fair share of the region it shares with the
+    # room, yet the room stays whole: the passage is no open floor to split half-way.
+    assert (rm.labels[2:82, 2:82] == rm.label_of("room")).all()
+    assert (rm.labels[34:50, 84:107] == rm.label_of("passage")).all()
+
+
 # ----------------------------------------------------------------- adding one tag
 def test_adding_a_tag_equals_a_full_rebuild_without_doors():
     m = _plan("lab_ipa")
