@@ -223,7 +223,7 @@ def summarise(results: dict) -> dict:
     summary = {}
     print()
     print(f"{'averages':22s} {'maps':>4s} {'tags':6s} {'doors':7s} {'recall':>7s} {'prec':>7s} "
-          f"{'ms':>6s} | {'old rec':>7s} {'old prc':>7s} {'old ms':>6s} | {'ceil':>6s}")
+          f"{'F1':>7s} {'ms':>6s} | {'old rec':>7s} {'old prc':>7s} {'old F1':>7s} {'old ms':>6s} | {'ceil':>6s}")
     for split in ("dev", "held-out"):
         for var, label in (("", "plain"), ("_furnitures", "furnitures")):
             for place in ("centre", "random"):
@@ -235,13 +235,28 @@ def summarise(results: dict) -> dict:
                         continue
                     avg = {f: float(np.mean([r[f] for r in rows]))
                            for f in rows[0] if f not in ("rooms", "split")}
+                    for prefix in ("", "old_"):  # per map, then averaged
+                        avg[f"{prefix}f1"] = float(np.mean([f1(r[f"{prefix}recall"], r[f"{prefix}precision"])
+                                                            for r in rows]))
                     key = f"{split}/{label}/{place}/{cond}"
                     summary[key] = avg
                     print(f"{split + ' ' + label:22s} {len(rows):4d} {place:6s} {cond:7s} "
-                          f"{avg['recall']:7.1%} {avg['precision']:7.1%} {avg['ms']:6.0f} | "
-                          f"{avg['old_recall']:7.1%} {avg['old_precision']:7.1%} "
+                          f"{avg['recall']:7.1%} {avg['precision']:7.1%} {avg['f1']:7.2%} {avg['ms']:6.0f} | "
+                          f"{avg['old_recall']:7.1%} {avg['old_precision']:7.1%} {avg['old_f1']:7.2%} "
                           f"{avg['old_ms']:6.0f} | {avg['recall_ceiling']:6.1%}")
+    verdict = {"better": 0, "equal": 0, "worse": 0}
+    for avg in summary.values():
+        d = round(avg["f1"] - avg["old_f1"], 4)  # 0.01 point: equal
+        verdict["better" if d > 0 else "worse" if d < 0 else "equal"] += 1
+    print(f"F1 (per map, averaged) new against old over the {len(summary)} conditions: "
+          f"{verdict['better']} better, {verdict['equal']} equal, {verdict['worse']} worse")
+    summary["f1_verdict"] = verdict
     return summary
+
+
+def f1(recall: float, precision: float) -> float:
+    """The harmonic mean of recall and precision (0 when both are 0)."""
+    return 2 * recall * precision / (recall + precision) if recall + precision else 0.0
 
 
 def incremental(name: str = "office_g", repeats: int = 5) -> dict:
