@@ -18,9 +18,16 @@ Prints, each figure beside its baseline or the paper's:
    tour, 160x120 frames, the same settings for every plan), then for each test tour (SEEDS)
    the ANG with paper 001's rules alone (``paper_only=True``), with the default (paper +
    the extra rules of ``mapping.placetypes.EXTRA_RULES``), and with the default less each
-   extra rule (the ablation); failing checks counted per check, per plan and seed.  The
-   rules were developed on DEVELOPMENT_PLANS only; the other plans are held out and
-   reported apart;
+   extra rule it keeps on and plus each it leaves off (``DEFAULT_OFF``: the ablation);
+   failing checks counted per check, per plan and seed, and which configurations are at
+   least as good as paper-only on every run and every check (summed).  The rules were
+   first made on FIRST_DEVELOPMENT_PLANS (Freiburg52_scan, office_a).  By issue 16 the
+   held-out aggregate had been seen, so the split was widened by a fixed rule stated in the
+   code (DEVELOPMENT_PLANS: those two, and every second plan of the sorted list of the
+   other twelve, starting with the first: six more), the default's rules of issue 16 were
+   chosen looking at those eight plans alone (the ANG part only, 160x120 frames, the three
+   seeds), and the other six plans were looked at once, in the final run that wrote the
+   docs;
 4. recognition frames/s on 640x480, ANG build time for 10,000 frames, route query time
    (each against its baseline);
 5. localisation (summed L2, the paper's, vs mean L2), and how often the summed rule picks
@@ -30,7 +37,9 @@ Figures repeat: fixed seeds, one thread for BLAS, OpenMP and OpenCV (timings exc
 Ends with one JSON line.  ``--write-docs`` also writes docs/places_figures.json and the
 generated section of docs/places.md (between its ``bench:places`` markers).  ``--quick``
 runs a small subset (two plans, one seed) for a smoke test.  ``--rules a,b`` adds one
-more configuration: the paper plus the named extra rules.
+more configuration: the paper plus the named extra rules.  For development:
+``--only-ang`` (the ANG checks alone), ``--plans development`` (or plan names) and
+``--configs paper_only,default,...``; ``--write-docs`` refuses them.
 
 Run: .venv/bin/python bench/places.py [--write-docs]
 """
@@ -59,7 +68,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
-from mapping.placetypes import EXTRA_RULES  # noqa: E402
+from mapping.placetypes import DEFAULT_OFF, EXTRA_RULES  # noqa: E402
 from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod  # noqa: E402
 from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 
@@ -69,7 +78,17 @@ FIGURES = ROOT / "docs" / "places_figures.json"
 CV_SIZE = (320, 240)  # frames of the classification figures
 ANG_SIZE = (160, 120)  # frames of the ANG checks (15 plans x 3 seeds on a busy 2-core machine)
 SEEDS = (0, 1, 2)  # test tours (wander points, camera sway, lighting) for the ANG checks
-DEVELOPMENT_PLANS = ("Freiburg52_scan", "office_a")  # the plans the extra rules were developed on
+FIRST_DEVELOPMENT_PLANS = ("Freiburg52_scan", "office_a")  # the extra rules were first made on these (before issue 16)
+
+
+def _all_plan_names() -> list[str]:
+    return sorted(p.name[: -len("_gt_segmentation.png")] for p in ROOMS.glob("*_gt_segmentation.png"))
+
+
+# The development split of issue 16, by a fixed rule (not by which plans failed): the first two
+# plans, and every second plan of the sorted list of the others, starting with the first.  The
+# default's rules were chosen on these alone; the rest stay held out.
+DEVELOPMENT_PLANS = FIRST_DEVELOPMENT_PLANS + tuple(n for n in _all_plan_names() if n not in FIRST_DEVELOPMENT_PLANS)[::2]
 TOUR = {"wander": 1, "max_rooms": 8}  # the same tour settings for every plan
 N_WORDS = 100
 SEGMENT_M = 4.0  # metres of tour per CV segment
@@ -83,7 +102,7 @@ CHECKS = ("edges_between_non_adjacent_rooms", "doors_crossed_without_an_edge", "
 
 def plans(names=None):
     """Every floor plan of ROOMS (name -> FloorPlan), categories drawn with seed 1."""
-    names = names or sorted(p.name[: -len("_gt_segmentation.png")] for p in ROOMS.glob("*_gt_segmentation.png"))
+    names = names or _all_plan_names()
     return {n: floor_plan_from_images(ROOMS / f"{n}.png", ROOMS / f"{n}_gt_segmentation.png", seed=1) for n in names}
 
 
@@ -205,15 +224,22 @@ def classification(plan, other, out):
 # ------------------------------------------------------------------------ 3. ANG checks
 
 
-def configurations(extra_rules=None):
-    """name -> PlaceGraphParams: paper-only, default, default less each extra rule (and paper + ``extra_rules``)."""
+def configurations(extra_rules=None, only=None):
+    """name -> PlaceGraphParams: paper-only, default, the default less each extra rule it keeps on
+    and plus each it leaves off (``DEFAULT_OFF``), and paper + ``extra_rules``; ``only``: these names."""
     base = PlaceGraphParams()
     out = {"paper_only": PlaceGraphParams(paper_only=True), "default": base}
     for rule, off in EXTRA_RULES.items():
-        out[f"default_without_{rule}"] = dataclasses.replace(base, **off)
+        if rule in DEFAULT_OFF:
+            out[f"default_with_{rule}"] = dataclasses.replace(base, **DEFAULT_OFF[rule])
+        else:
+            out[f"default_without_{rule}"] = dataclasses.replace(base, **off)
     if extra_rules:
         off = {k: v for rule, vals in EXTRA_RULES.items() if rule not in extra_rules for k, v in vals.items()}
-        out["paper_plus_" + "+".join(extra_rules)] = dataclasses.replace(base, **off)
+        on = {k: v for rule in extra_rules for k, v in DEFAULT_OFF.get(rule, {}).items()}
+        out["paper_plus_" + "+".join(extra_rules)] = dataclasses.replace(base, **{**off, **on})
+    if only:
+        out = {k: v for k, v in out.items() if k in only}
     return out
 
 
@@ -276,6 +302,13 @@ def ang_checks(plan, b, ang, tour) -> dict:
             "failing": [k for k, v in fails.items() if v]}
 
 
+def _no_worse(mine: dict, paper: dict, names) -> bool:
+    """No run of ``names`` with more failing checks than paper-only, and no check failing more often in sum."""
+    keys = [k for k in mine if k.split("/")[0] in names]
+    return all(len(mine[k]) <= len(paper[k]) for k in keys) and \
+        all(sum(c in mine[k] for k in keys) <= sum(c in paper[k] for k in keys) for c in CHECKS)
+
+
 def ang_suite(plan_set, seeds, configs, out):
     """Section 3: failing checks per configuration, plan and seed; returns the Freiburg52 seed-0 default graph for 4-5."""
     per = {c: {} for c in configs}
@@ -309,11 +342,14 @@ def ang_suite(plan_set, seeds, configs, out):
     out["default_worse_than_paper_runs"] = [k for _, k in worse]
     checks_worse = [k for k in CHECKS if sum(k in v for v in per["default"].values()) > sum(k in v for v in per["paper_only"].values())]
     out["default_worse_than_paper_checks"] = checks_worse
+    out["at_least_as_good_as_paper"] = {group: [c for c in configs if c != "paper_only" and _no_worse(per[c], per["paper_only"], names)]
+                                        for group, names in (("development", DEVELOPMENT_PLANS), ("all", tuple(plan_set)))}
     runs = len(per["default"])
     for c in configs:
         d, h = summary[f"{c}/development"], summary[f"{c}/held_out"]
         print(f"ANG checks {c:40s} development {d['failing']:3d} failing of {d['runs'] * len(CHECKS)}, held out {h['failing']:3d} of {h['runs'] * len(CHECKS)}")
     print(f"default worse than paper-only on {len(worse)} of {runs} runs; checks where the default fails more often: {checks_worse or 'none'}")
+    print(f"at least as good as paper-only on every run and check: {out['at_least_as_good_as_paper']}")
     return kept
 
 
@@ -423,8 +459,9 @@ def markdown(out: dict) -> str:
         f"| route query on the ANG | {out['route_ms']} ms | place-level Dijkstra alone {out['route_dijkstra_only_ms']} ms |",
         f"| localisation, right room | summed L2 (paper) {out['localisation_accuracy_sum']:.1f} % | mean L2 {out['localisation_accuracy_mean']:.1f} % |",
     ]
+    dev = out["development_plans"]
     checks = ["", "Failing ANG checks, summed over plans and seeds (development plans: "
-              f"{', '.join(DEVELOPMENT_PLANS)}; held out: the other {out['plans'] - len(DEVELOPMENT_PLANS)}):", "",
+              f"{', '.join(dev)}; held out: the other {out['plans'] - len(dev)}, {', '.join(out['held_out_plans'])}):", "",
               "| configuration | development | held out | " + " | ".join(c.replace("_", " ") for c in CHECKS) + " |",
               "| --- | --- | --- |" + " --- |" * len(CHECKS)]
     for key in sorted({k.rsplit("/", 1)[0] for k in a}, key=lambda c: (c != "paper_only", c != "default", c)):
@@ -436,6 +473,9 @@ def markdown(out: dict) -> str:
                f"{len(out['default_worse_than_paper_runs'])} of {a['default/development']['runs'] + a['default/held_out']['runs']} runs"
                + (f" ({', '.join(out['default_worse_than_paper_runs'])})" if out["default_worse_than_paper_runs"] else "")
                + f"; checks the default fails more often than paper-only: {', '.join(worse) if worse else 'none'}. "
+               "At least as good as paper-only on every run and every check (summed): on the development plans "
+               f"{', '.join(out['at_least_as_good_as_paper']['development']) or 'none'}; on all plans "
+               f"{', '.join(out['at_least_as_good_as_paper']['all']) or 'none'}. "
                f"The C, gamma chosen per fold: {out['cv_chosen_C_gamma']}. With several same-label places the summed-L2 rule "
                f"picked the place with the fewest vertices {out['localisation_sum_picks_smallest']:.0f} % of the time "
                f"({out['localisation_frames_several_candidates']} of {out['localisation_frames']} frames)."]
@@ -467,7 +507,12 @@ def main(argv=None) -> None:
     ap.add_argument("--docs-only", action="store_true", help="only rewrite docs/places.md's section from docs/places_figures.json")
     ap.add_argument("--quick", action="store_true", help="two plans, one seed, no classification CV (a smoke test)")
     ap.add_argument("--rules", default="", help="also report paper + these extra rules (comma separated; " + ", ".join(EXTRA_RULES) + ")")
+    ap.add_argument("--only-ang", action="store_true", help="only the ANG checks (no classification, speed or localisation; for development)")
+    ap.add_argument("--plans", default="", help="'development' (DEVELOPMENT_PLANS), or plan names, comma separated (default: every plan)")
+    ap.add_argument("--configs", default="", help="only these configurations, comma separated (e.g. paper_only,default)")
     args = ap.parse_args(argv)
+    if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick):
+        raise SystemExit("--write-docs needs the whole benchmark: leave out --only-ang, --plans, --configs and --quick")
     extra = [r for r in args.rules.split(",") if r]
     unknown = [r for r in extra if r not in EXTRA_RULES]
     if unknown:
@@ -476,17 +521,28 @@ def main(argv=None) -> None:
         write_docs(json.loads(FIGURES.read_text()))
         return
     t_all = time.perf_counter()
-    plan_set = plans(list(DEVELOPMENT_PLANS) if args.quick else None)
+    names = list(FIRST_DEVELOPMENT_PLANS) if args.quick else None
+    if args.plans:
+        names = list(DEVELOPMENT_PLANS) if args.plans == "development" else [n for n in args.plans.split(",") if n]
+        missing = [n for n in names if n not in _all_plan_names()]
+        if missing:
+            raise SystemExit(f"unknown plans {missing}; known: {', '.join(_all_plan_names())}")
+    plan_set = plans(names)
     seeds = SEEDS[:1] if args.quick else SEEDS
     out: dict = {"synthetic": True, "plans": len(plan_set), "seeds": list(seeds), "development_plans": list(DEVELOPMENT_PLANS),
                  "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "cv_frame_size": "x".join(map(str, CV_SIZE)),
                  "ang_frame_size": "x".join(map(str, ANG_SIZE))}
     print(f"{len(plan_set)} floor plans (SYNTHETIC frames): {', '.join(f'{n} ({len(p.room_ids)} rooms)' for n, p in plan_set.items())}")
-    if not args.quick:
+    only = [c for c in args.configs.split(",") if c]
+    configs = configurations(extra, only)
+    if only and not {"paper_only", "default"} <= set(configs):
+        raise SystemExit(f"--configs must name paper_only and default; known: {', '.join(configurations(extra))}")
+    if not args.quick and not args.only_ang:
         classification(plan_set["Freiburg52_scan"], plan_set["office_a"], out)
-    kept = ang_suite(plan_set, seeds, configurations(extra), out)
-    speed(kept, out)
-    localisation(kept, out)
+    kept = ang_suite(plan_set, seeds, configs, out)
+    if not args.only_ang and kept is not None:
+        speed(kept, out)
+        localisation(kept, out)
     out["bench_seconds"] = round(time.perf_counter() - t_all, 1)
     print(json.dumps(out))
     if args.write_docs and not args.quick:

@@ -117,7 +117,7 @@ class AugmentedNavigationGraph:
                 same = np.asarray([a >= 0 and labels[a] == fl for a, fl in zip(assoc_a.tolist(), frame_labels)], bool)
                 assoc_a = np.where(same, assoc_a, -1)
             seen_at = (assoc_a, fxy)
-        parts = _absorb(parts, xy, tam, params.absorb_reach, seen_at)
+        parts = _absorb(parts, xy, tam, params.absorb_reach, seen_at, params.absorb_same_label)
         labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal and params.interpose else parts
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
@@ -222,17 +222,18 @@ def _outlier_fence(lengths: np.ndarray, k: float, floor: float) -> float:
     return float(max(q3 + k * (q3 - q1), floor))
 
 
-def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray, reach: float, seen_at=None) -> list[tuple[str, list[int]]]:
+def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray, reach: float, seen_at=None, same_label: bool = False) -> list[tuple[str, list[int]]]:
     """Merge each place that lies within ``reach`` of a TAM-linked place into it.
 
-    A place P is absorbed by a place Q it has a transition with (either way)
-    when every vertex of P, and every pose at which a frame voted with P's
-    label was associated with one of them (``seen_at`` = (association,
-    frame xy) per frame, when known), is within ``reach`` of some vertex of
-    Q: where the robot saw P, not only where P's vertices happen to be
-    made (a small room whose frames resemble each other gets vertices only at
-    its door).  Smallest
-    places are examined first, one merge at a time, until none is left; P
+    A place P is absorbed by a place Q of another label (of any label with
+    ``same_label``) it has a transition with (either way) when every vertex
+    of P, and every pose at which a frame voted with P's label was
+    associated with one of them (``seen_at`` = (association, frame xy) per
+    frame, when known), is within ``reach`` of some vertex of Q: where the
+    robot saw P, not only where P's vertices happen to be made (a small room
+    whose frames resemble each other gets vertices only at its door).  Two
+    same-label places side by side may be two rooms with a door between, so
+    only ``same_label`` lets one absorb the other.  Smallest places are examined first, one merge at a time, until none is left; P
     joins the Q it lies closest to, and the merged place has Q's label.
     Parts are (label, vertices); vertices stay ascending.
     """
@@ -254,7 +255,7 @@ def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray,
             if seen_at is not None:
                 pts = np.vstack([pts, seen_at[1][np.isin(seen_at[0], parts[i])]])
             for j in np.flatnonzero(linked[i]).tolist():
-                if j == i:
+                if j == i or (not same_label and labels[j] == labels[i]):
                     continue
                 q = xy[parts[j]]
                 d = float(np.sqrt(((pts[:, None, :] - q[None, :, :]) ** 2).sum(-1)).min(1).max())

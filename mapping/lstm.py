@@ -178,7 +178,7 @@ class PlaceGraphBuilder:
             d2 = np.einsum("ij,ij->i", diff, diff)
         # Criterion (2): a majority (more than half of the window) endorses the frame's own label.
         endorsed = own == voted and 2 * votes[voted] > len(window)
-        if p.claim_margin is not None and not m[own] > p.claim_margin:
+        if p.claim_margin is not None and not m[own] > p.claim_margin and self._covered(x, y, p.claim_where_covered):
             endorsed = False
         # Criterion (1): the frame is new when no vertex that describes where the robot is (within
         # novelty_reach) has a histogram within T_LSTM of it.  A look-alike vertex tens of metres away
@@ -221,6 +221,17 @@ class PlaceGraphBuilder:
         self._frames_done += 1
         while self._buffer and self._buffer[0][0] < self._frames_done - half:
             self._buffer.popleft()
+
+    def _covered(self, x: float, y: float, only_where_covered: bool) -> bool:
+        """Whether the own-margin test applies at (x, y): always, or (``claim_where_covered``)
+        only where the LSTM already has a vertex within T_delta."""
+        n = self._n_vertices
+        if not only_where_covered:
+            return True
+        if not n:
+            return False
+        r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
+        return bool(float(r2.min()) <= self.params.t_delta**2)
 
     def _append_vertex(self, x: float, y: float, h: np.ndarray, label: str, frame: int) -> int:
         n = self._n_vertices
@@ -279,7 +290,8 @@ class PlaceGraphBuilder:
             classes=np.asarray(self.classes, dtype=str),
             params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal),
                                self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min,
-                               float(self.params.assoc_gate), float(self.params.interpose), float(self.params.paper_only)]),
+                               float(self.params.assoc_gate), float(self.params.interpose), float(self.params.paper_only),
+                               float(self.params.claim_where_covered), float(self.params.absorb_same_label)]),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
             lstm_frame=np.asarray([v.frame for v in self.vertices], np.int64),
@@ -321,8 +333,12 @@ class PlaceGraphBuilder:
                 claim = values[10] if len(values) > 10 else PlaceGraphParams.claim_margin
                 interpose = values[11] if len(values) > 11 else None
                 gate, interposition, paper = (bool(v) for v in values[12:15]) if len(values) > 14 else (True, True, False)
-                b = cls(classes, PlaceGraphParams(t_delta, t_lstm, int(window), radius, k, split, reach, burst, temporal, novelty, claim, interpose,
-                                                  gate, interposition, paper))
+                # Files written before issue 16's safe rules: the margin test everywhere, absorption of any label.
+                covered, same_label = (bool(v) for v in values[15:17]) if len(values) > 16 else (False, True)
+                b = cls(classes, PlaceGraphParams(t_delta=t_delta, t_lstm=t_lstm, window=int(window), assoc_radius=radius, fence_k=k, min_split=split,
+                                                  absorb_reach=reach, burst_travel=burst, temporal=temporal, novelty_reach=novelty, claim_margin=claim,
+                                                  interpose_min=interpose, assoc_gate=gate, interpose=interposition, claim_where_covered=covered,
+                                                  absorb_same_label=same_label, paper_only=paper))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from perception.places import PlaceError
 
-__all__ = ["PlaceGraphParams", "EXTRA_RULES", "LstmVertex", "Place", "Route", "place_phrase"]
+__all__ = ["PlaceGraphParams", "EXTRA_RULES", "DEFAULT_OFF", "LstmVertex", "Place", "Route", "place_phrase"]
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,8 @@ class PlaceGraphParams:
             own T_ed, until no edge is longer (the paper's "repeats until no in-between
             edge is greater than the threshold"); fewer than four edges make no
             distribution and are not cut.
-        min_split: T_ed is never below this (metres; 0: no floor, the paper): vertices of one label
+        min_split: T_ed is never below this (metres; default 0: no floor, the paper;
+            the ``ted_floor`` rule, off by default, sets 2.5): vertices of one label
             closer than it are in one place unless another place lies between
             them and the robot never went from one to the other within the label.
         absorb_reach: a place all of whose vertices lie within this distance
@@ -45,10 +46,12 @@ class PlaceGraphParams:
             that place (0: never).  Default T_delta: the topological map does
             not resolve places closer than its vertex spacing, so such a
             place is a patch of misrecognised frames inside its neighbour.
+            Only a place of *another* label absorbs it (``absorb_same_label``).
         burst_travel: a place the robot was in once, drove less than this
             many metres in, coming from one place and going on to another, is
             a misrecognition burst crossed in passing: its vertices join those
-            two places (0: never).  Default 3 m: three topological-map steps.
+            two places (default 0: never; the ``burst_merging`` rule, off by
+            default, sets 3 m: three topological-map steps).
         temporal: use the temporal links (TAM transitions and runs of frames
             voted with one label) to keep same-label vertices together and to
             split places joined only spatially; False is the MST cut alone.
@@ -62,6 +65,11 @@ class PlaceGraphParams:
             to accept it, margin g^j above this (default 0, the SVM's decision
             boundary): a frame every SVM rejects, labelled only because its
             margin is the least negative, makes no vertex (None: no such test).
+        claim_where_covered: the own-margin test applies only where the LSTM
+            already has a vertex within ``t_delta`` of the robot (default True);
+            where it has none, the window majority alone decides, as in the
+            paper, so that a room whose frames every SVM doubts still gets a
+            vertex.  False: the test applies everywhere.
         interpose_min: the interposition split cuts only MST edges longer than
             this (default ``t_delta``): the topological map does not resolve
             anything lying between two vertices closer than its spacing.
@@ -75,6 +83,10 @@ class PlaceGraphParams:
         interpose: the interposition split (needs ``temporal``): a place whose
             two sides the robot only ever went between through another place,
             which lies between them, is split.
+        absorb_same_label: absorption may also merge a place into a place of
+            its own label (default False: only into a place of another label,
+            so that two same-label rooms side by side are never merged by it;
+            the MST cut alone decides between places of one label).
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -86,15 +98,17 @@ class PlaceGraphParams:
     window: int = 9
     assoc_radius: float = 2.5
     fence_k: float = 1.5
-    min_split: float = 2.5
+    min_split: float = 0.0
     absorb_reach: float | None = None
-    burst_travel: float = 3.0
+    burst_travel: float = 0.0
     temporal: bool = True
     novelty_reach: float | None = None
     claim_margin: float | None = 0.0
     interpose_min: float | None = None
     assoc_gate: bool = True
     interpose: bool = True
+    claim_where_covered: bool = True
+    absorb_same_label: bool = False
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -135,6 +149,15 @@ class PlaceGraphParams:
         return tuple(rule for rule, values in EXTRA_RULES.items() if any(getattr(self, k) != v for k, v in values.items()))
 
 
+DEFAULT_OFF: dict[str, dict[str, object]] = {
+    "burst_merging": {"burst_travel": 3.0},
+    "ted_floor": {"min_split": 2.5},
+}
+"""The extra rules the default leaves off since issue 16 (on the development plans of
+``bench/places.py`` each cost checks, and made places span two rooms), each by name -> the
+field values that turn it on (the default's values before)."""
+
+
 EXTRA_RULES: dict[str, dict[str, object]] = {
     "temporal_links": {"temporal": False},
     "burst_merging": {"burst_travel": 0.0},
@@ -156,8 +179,12 @@ split; ``ted_floor``: T_ed never below ``min_split``; ``local_novelty``: criteri
 looks only at vertices within ``novelty_reach``; ``gated_association``: see
 ``assoc_gate``; ``own_margin``: criterion (2) also needs the frame's own margin above
 ``claim_margin``.  ``PlaceGraphParams(paper_only=True)`` turns them all off;
-``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off (the benchmark's
-ablation)."""
+``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
+``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
+(the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
+``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``
+and ``own_margin`` (only where the LSTM has a vertex within T_delta) on; :data:`DEFAULT_OFF`
+lists the two it leaves off."""
 
 
 @dataclass(frozen=True)

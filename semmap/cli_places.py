@@ -52,7 +52,7 @@ METHODS = ("neural-gas", "kmeans")
 """The values of :class:`perception.places.VocabularyMethod`, for ``--method``; the first
 is the default."""
 
-GRAPH_DEFAULTS = {"t_delta": 1.0, "t_lstm": 0.15, "window": 9, "burst_travel": 3.0}
+GRAPH_DEFAULTS = {"t_delta": 1.0, "t_lstm": 0.15, "window": 9, "burst_travel": 0.0}
 
 STEP_DEFAULT = 0.2
 """Metres between generated frames (the training tour: twice that, with more wandering)."""

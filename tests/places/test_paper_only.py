@@ -10,7 +10,7 @@ import pytest
 
 from mapping.ang import mst_partition
 from mapping.placegraph import AugmentedNavigationGraph, LstmVertex, PlaceGraphBuilder, PlaceGraphParams
-from mapping.placetypes import EXTRA_RULES
+from mapping.placetypes import DEFAULT_OFF, EXTRA_RULES
 
 from .conftest import synthetic_observations
 
@@ -22,13 +22,19 @@ def test_paper_only_turns_every_extra_rule_off_whatever_the_fields_say():
     assert p.extras_on == ()
     assert (p.temporal, p.burst_travel, p.absorb_reach, p.interpose, p.min_split, p.novelty_reach, p.assoc_gate, p.claim_margin) == \
         (False, 0.0, 0.0, False, 0.0, math.inf, False, None)
-    assert PlaceGraphParams().extras_on == tuple(EXTRA_RULES)
+    assert PlaceGraphParams().extras_on == tuple(r for r in EXTRA_RULES if r not in DEFAULT_OFF)
 
 
-@pytest.mark.parametrize("rule", list(EXTRA_RULES))
-def test_each_extra_rule_turns_off_alone(rule):
+@pytest.mark.parametrize("rule", [r for r in EXTRA_RULES if r not in DEFAULT_OFF])
+def test_each_extra_rule_of_the_default_turns_off_alone(rule):
     p = dataclasses.replace(PlaceGraphParams(), **EXTRA_RULES[rule])
-    assert rule not in p.extras_on and len(p.extras_on) == len(EXTRA_RULES) - 1
+    assert rule not in p.extras_on and len(p.extras_on) == len(EXTRA_RULES) - len(DEFAULT_OFF) - 1
+
+
+@pytest.mark.parametrize("rule", list(DEFAULT_OFF))
+def test_each_rule_the_default_leaves_off_turns_on_alone(rule):
+    p = dataclasses.replace(PlaceGraphParams(), **DEFAULT_OFF[rule])
+    assert rule in p.extras_on and len(p.extras_on) == len(EXTRA_RULES) - len(DEFAULT_OFF) + 1
 
 
 def test_t_ed_cut_repeats_on_each_part_with_its_own_fence():
@@ -42,10 +48,13 @@ def test_t_ed_cut_repeats_on_each_part_with_its_own_fence():
 
 def test_paper_t_ed_has_no_floor():
     verts = [LstmVertex(i, x, 0.0, "office", i) for i, x in enumerate([0.0, 0.5, 1.0, 1.5, 3.5, 4.0, 4.5])]
-    kept = AugmentedNavigationGraph.build(verts, np.eye(7), np.zeros((7, 7)), PlaceGraphParams())
+    floor = dataclasses.replace(PlaceGraphParams(), **DEFAULT_OFF["ted_floor"])
+    kept = AugmentedNavigationGraph.build(verts, np.eye(7), np.zeros((7, 7)), floor)
     cut = AugmentedNavigationGraph.build(verts, np.eye(7), np.zeros((7, 7)), PlaceGraphParams(paper_only=True))
+    default = AugmentedNavigationGraph.build(verts, np.eye(7), np.zeros((7, 7)), PlaceGraphParams())
     assert len(kept.places) == 1  # the 2 m gap is under the 2.5 m floor
     assert [p.vertices for p in cut.places] == [(0, 1, 2, 3), (4, 5, 6)]
+    assert [p.vertices for p in default.places] == [(0, 1, 2, 3), (4, 5, 6)]  # the default has no floor either
 
 
 def test_paper_association_takes_the_nearest_histogram_and_counts_every_step():

@@ -317,9 +317,10 @@ def test_vertices_of_one_run_of_frames_of_their_label_stay_one_place_beyond_t_ed
     assoc = [0, 1, 1, -1, -1, -1, -1, -1, -1, 2, 2]
     frame_labels = ["corridor"] + ["office"] * 10
     tam = _chain_tam(3, [0, 1])
-    apart = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams())
+    # (A group of two vertices has no distribution of its own: the 2.5 m floor of ted_floor cuts it.)
+    apart = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams(min_split=2.5))
     assert [p.name for p in apart.places] == ["corridor1", "office1", "office2"]
-    ang = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams(), assoc, list(range(11)), frame_labels)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(3), tam, PlaceGraphParams(min_split=2.5), assoc, list(range(11)), frame_labels)
     assert [(p.name, p.vertices) for p in ang.places] == [("corridor1", (0,)), ("office1", (1, 2))]
 
 
@@ -337,14 +338,17 @@ def _passing(burst_metres):
 
 def test_a_burst_crossed_in_passing_joins_the_places_before_and_after_it():
     verts, tam, assoc, odo, labels = _passing(0.8)
-    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(), assoc, odo, labels)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(burst_travel=3.0), assoc, odo, labels)
     assert [(p.name, p.vertices) for p in ang.places] == [("laboratory1", (0, 1, 2)), ("meetingRoom1", (3, 4, 5))]
     assert ang.transitions.keys() == {("laboratory1", "meetingRoom1")}
+    # burst_merging is off by default (issue 16): the burst stays a place of its own.
+    kept = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(), assoc, odo, labels)
+    assert [p.name for p in kept.places] == ["laboratory1", "corridor1", "meetingRoom1"]
 
 
 def test_a_place_crossed_over_burst_travel_stays_a_place():
     verts, tam, assoc, odo, labels = _passing(3.5)
-    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(), assoc, odo, labels)
+    ang = AugmentedNavigationGraph.build(verts, np.eye(6), tam, PlaceGraphParams(burst_travel=3.0), assoc, odo, labels)
     assert [p.name for p in ang.places] == ["laboratory1", "corridor1", "meetingRoom1"]
 
 
@@ -352,7 +356,7 @@ def test_a_short_dead_end_room_entered_and_left_through_one_place_stays_a_place(
     verts = [LstmVertex(0, 0.0, 0.0, "corridor", 0), LstmVertex(1, 0.0, 2.0, "office", 1), LstmVertex(2, 3.0, 0.0, "corridor", 2)]
     assoc = [0, 0, 1, 1, 1, 0, 2]
     odo = [0.0, 0.5, 1.0, 1.3, 1.6, 2.5, 5.0]
-    ang = AugmentedNavigationGraph.build(verts, np.eye(3), _chain_tam(3, assoc), PlaceGraphParams(), assoc, odo, [verts[v].label for v in assoc])
+    ang = AugmentedNavigationGraph.build(verts, np.eye(3), _chain_tam(3, assoc), PlaceGraphParams(burst_travel=3.0), assoc, odo, [verts[v].label for v in assoc])
     assert [p.name for p in ang.places] == ["corridor1", "office1"]
 
 
@@ -419,3 +423,32 @@ def test_no_interposition_split_below_the_topological_map_resolution():
     assert [(p.name, p.vertices) for p in ang.places] == [("bathroom1", (0, 1, 3)), ("corridor1", (2,))]
     split = AugmentedNavigationGraph.build(verts, np.eye(4), tam, PlaceGraphParams(absorb_reach=0, interpose_min=0))
     assert len([p for p in split.places if p.label == "bathroom"]) == 2
+
+
+def test_absorption_never_merges_two_places_of_one_label():
+    # Two laboratory parts 0.8 m apart (the MST cut splits the gap) with a transition between them:
+    # side by side they may be two rooms with a door between, so absorption leaves them to the MST cut.
+    xs = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 1.3]
+    verts = [LstmVertex(i, x, 0.0, "laboratory", i) for i, x in enumerate(xs)]
+    tam = _chain_tam(7, list(range(7)))
+    params = PlaceGraphParams(temporal=False)
+    kept = AugmentedNavigationGraph.build(verts, np.eye(7), tam, params)
+    assert [p.vertices for p in kept.places] == [(0, 1, 2, 3, 4, 5), (6,)]
+    merged = AugmentedNavigationGraph.build(verts, np.eye(7), tam, PlaceGraphParams(temporal=False, absorb_same_label=True))
+    assert [p.vertices for p in merged.places] == [tuple(range(7))]
+
+
+def test_own_margin_applies_only_where_the_lstm_already_has_a_vertex_near():
+    # A frame every SVM doubts (all margins negative), endorsed by the window, 5 m from any vertex: the
+    # LSTM has nothing there, so it makes a vertex; 0.5 m from that vertex the same kind of frame does not.
+    def build(**kw):
+        b = PlaceGraphBuilder(["corridor", "office"], PlaceGraphParams(window=1, t_lstm=0.5, **kw))
+        b.add((0.0, 0.0, 0.0), np.array([1.0, 0.0]), np.array([1.0, -1.0]))
+        b.add((5.0, 0.0, 0.0), np.array([0.0, 1.0]), np.array([-0.2, -0.5]))
+        b.add((5.5, 0.0, 0.0), np.array([0.5, 0.5]), np.array([-0.3, -0.6]))
+        b.flush()
+        return [(v.x, v.label) for v in b.vertices]
+
+    assert build() == [(0.0, "corridor"), (5.0, "corridor")]
+    assert build(claim_where_covered=False) == [(0.0, "corridor")]
+    assert build(claim_margin=None) == [(0.0, "corridor"), (5.0, "corridor"), (5.5, "corridor")]
