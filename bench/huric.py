@@ -37,9 +37,18 @@ robot confirms with the user before acting; a proposal counts as identified
 only if its frames are right, and the number of proposals and their precision
 (right / made) are printed.
 
-Usage: ``python bench/huric.py [--split] [--errors N] [--errors-from dev|dev-2|dev-3]``
+Strangers' commands: a third table scores ``tests/grammars/stranger_commands.jsonl``
+(or ``--extra PATH``), 100 commands written in HuRIC's conventions, before the
+grammar files were read, as other people would speak to a home robot (politeness,
+"and then", relative clauses, Path and Manner, "upstairs", indirect requests,
+disfluencies).  Its even lines are *stranger-dev* (failures may be looked at);
+its odd lines are *stranger-held-out* (aggregates only, failures never printed).
+
+Usage: ``python bench/huric.py [--split] [--errors N]
+[--errors-from dev|dev-2|dev-3|stranger-dev] [--extra PATH]``
 (``--errors`` prints dev failures unless told otherwise; there is no choice that
-prints the held-out eighth's); ends with one JSON line.
+prints the held-out eighth's or the strangers' held-out half's); ends with one
+JSON line.
 """
 
 from __future__ import annotations
@@ -59,6 +68,7 @@ from grammars.frames import ParseError  # noqa: E402
 from grammars.parser import parse  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "huric" / "huric_en.jsonl"
+STRANGERS = ROOT / "tests" / "grammars" / "stranger_commands.jsonl"
 
 #: HuRIC frame name -> ours
 _NAME = {"Being_in_category": "CATEGORIZATION"}
@@ -133,8 +143,9 @@ def evaluate(rows: list[dict], fallback: bool = False) -> dict:
             bucket["commands"] += 1
             bucket["parsed"] += parsed
             bucket["identified"] += ident
-        base["commands"] += 1
-        base["identified"] += keyword_baseline(row["text"]) == gold
+        for bucket in ([base, robot] if only_robot else [base]):
+            bucket["base_commands"] += 1
+            bucket["base_identified"] += keyword_baseline(row["text"]) == gold
         for i, gframe in enumerate(row["frames"]):
             name = gold[i]
             stat = per[name]
@@ -182,8 +193,31 @@ def split(rows: list[dict]) -> dict[str, list[dict]]:
             "odd": [r for i, r in numbered if i % 2 == 1]}
 
 
-#: the parts whose failures ``--errors`` may print (never the held-out eighth's)
-LOOKED_AT = ("dev", "dev-2", "dev-3")
+def stranger_split(rows: list[dict]) -> dict[str, list[dict]]:
+    """The strangers' commands by line number counted from 1: even lines are
+    *stranger-dev* (looked at), odd lines *stranger-held-out* (never looked at)."""
+    numbered = list(enumerate(rows, 1))
+    return {"stranger-dev": [r for i, r in numbered if i % 2 == 0],
+            "stranger-held-out": [r for i, r in numbered if i % 2 == 1]}
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The commands of a HuRIC-format file, one JSON object a line; ValueError names a bad line."""
+    rows = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        if not line.strip():
+            continue
+        row = json.loads(line)
+        if not (isinstance(row, dict) and isinstance(row.get("text"), str) and isinstance(row.get("frames"), list)
+                and all(isinstance(f, dict) and "frame" in f and isinstance(f.get("elements"), dict)
+                        for f in row["frames"])):
+            raise ValueError(f"line {number}: needs \"text\" and \"frames\" (each with \"frame\" and \"elements\")")
+        rows.append(row)
+    return rows
+
+
+#: the parts whose failures ``--errors`` may print (never a held-out part's)
+LOOKED_AT = ("dev", "dev-2", "dev-3", "stranger-dev")
 #: the rows of the tables, in order
 PARTS = ("dev", "dev-2", "dev-3", "held-out", "quarter", "odd", "all")
 
@@ -199,11 +233,41 @@ def summary(res: dict) -> dict:
             "robot_elements": robot["elements"], "robot_elements_right": robot["element_ok"],
             "all_commands": overall["commands"],
             "all_identification": pct(overall["identified"], overall["commands"]),
-            "all_element_match": pct(overall["element_ok"], overall["elements"])}
+            "all_element_match": pct(overall["element_ok"], overall["elements"]),
+            "robot_baseline_identification": pct(robot["base_identified"], robot["base_commands"]),
+            "all_baseline_identification": pct(res["base"]["base_identified"], res["base"]["base_commands"])}
 
 
 def pct(a: int, b: int) -> float:
     return round(100.0 * a / b, 1) if b else 0.0
+
+
+#: the columns of the split tables: (summary key, header, width)
+_SPLIT_COLUMNS = (("robot_commands", "robot n", 7), ("robot_identification", "ident%", 7),
+                  ("robot_element_match", "elem%", 7), ("all_commands", "all n", 6),
+                  ("all_identification", "ident%", 7), ("all_element_match", "elem%", 7))
+
+
+def print_table(figures: dict[str, dict], parts, columns, first: int = 10) -> None:
+    """One table: a row per part, a column per (summary key, header, width)."""
+    print(f"{'split':{first}} " + " ".join(f"{head:>{width}}" for _, head, width in columns))
+    for part in parts:
+        print(f"{part:{first}} " + " ".join(f"{figures[part][key]:>{width}}" for key, _, width in columns))
+
+
+def stranger_table(rows: list[dict], figures: dict) -> dict[str, dict]:
+    """Prints the strangers' table (both halves, grammar and keyword baseline) and
+    stores it in ``figures["strangers"]``; returns each half's evaluation."""
+    parts = stranger_split(rows)
+    parts["strangers-all"] = rows
+    results = {name: evaluate(subset) for name, subset in parts.items()}
+    figures["strangers"] = {name: summary(r) for name, r in results.items()}
+    print(f"strangers' commands ({len(rows)}, written before the grammar was read; the held-out "
+          "half never looked at):")
+    columns = (*_SPLIT_COLUMNS[:3], ("robot_baseline_identification", "base%", 6),
+               *_SPLIT_COLUMNS[3:], ("all_baseline_identification", "base%", 6))
+    print_table(figures["strangers"], parts, columns, first=18)
+    return results
 
 
 def main() -> int:
@@ -212,12 +276,20 @@ def main() -> int:
     ap.add_argument("--errors", type=int, default=0, help="print N failures (misidentified or wrong element)")
     ap.add_argument("--errors-from", choices=LOOKED_AT, default="dev",
                     help="which part's failures --errors prints (default: dev; the held-out "
-                         "eighth's are never printed)")
+                         "eighth's and the strangers' held-out half's are never printed)")
+    ap.add_argument("--extra", type=Path, default=STRANGERS,
+                    help="a HuRIC-format file of other speakers' commands, scored in two halves "
+                         "(default: tests/grammars/stranger_commands.jsonl)")
     args = ap.parse_args()
+    try:
+        extra = read_rows(args.extra)
+    except (OSError, ValueError) as exc:
+        print(f"cannot read the commands of {args.extra} (one HuRIC JSON object a line): {exc}", file=sys.stderr)
+        return 2
     if not DATA.exists():
         print(f"no corpus at {DATA}", file=sys.stderr)
         return 2
-    rows = [json.loads(line) for line in DATA.read_text(encoding="utf-8").splitlines() if line.strip()]
+    rows = read_rows(DATA)
     res = evaluate(rows)
     per, overall, robot, base = res["per"], res["overall"], res["robot"], res["base"]
     print(f"HuRIC {len(rows)} commands, {sum(s['frames'] for s in per.values())} frames, "
@@ -235,7 +307,7 @@ def main() -> int:
     for label, s in (("robot-frame commands", robot), ("all commands", overall)):
         print(f"{label:28} {s['commands']:>4} ident {pct(s['identified'], s['commands'])}%  "
               f"elements {pct(s['element_ok'], s['elements'])}%  coverage {pct(s['parsed'], s['commands'])}%")
-    b = pct(base["identified"], base["commands"])
+    b = pct(base["base_identified"], base["base_commands"])
     g = pct(overall["identified"], overall["commands"])
     print(f"baseline (first-verb keyword spotter): ident {b}%; grammar/baseline = {g / b if b else 0:.2f}x")
     figures.update({
@@ -263,11 +335,7 @@ def main() -> int:
         half_res[half] = r
         figures["split"][half] = summary(r)
     figures["split"]["all"] = summary(res)
-    print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}")
-    for half in PARTS:
-        f = figures["split"][half]
-        print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
-              f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}")
+    print_table(figures["split"], PARTS, _SPLIT_COLUMNS)
     held = figures["split"]["held-out"]
     met = {"robot_element_match": held["robot_element_match"] >= 93.0,
            "all_identification": held["all_identification"] >= 95.0}
@@ -282,13 +350,10 @@ def main() -> int:
     for half, subset in (*halves.items(), ("all", rows)):
         figures["fallback"][half] = summary(evaluate(subset, fallback=True))
     print("grammar + fallback (a proposal counts only if its frames are right):")
-    print(f"{'split':10} {'robot n':>7} {'ident%':>7} {'elem%':>7} {'all n':>6} {'ident%':>7} {'elem%':>7}"
-          f" {'proposals':>9} {'right':>6} {'precision%':>10}")
-    for half in PARTS:
-        f = figures["fallback"][half]
-        print(f"{half:10} {f['robot_commands']:>7} {f['robot_identification']:>7} {f['robot_element_match']:>7} "
-              f"{f['all_commands']:>6} {f['all_identification']:>7} {f['all_element_match']:>7}"
-              f" {f['proposals']:>9} {f['proposals_right']:>6} {f['proposal_precision']:>10}")
+    print_table(figures["fallback"], PARTS, (*_SPLIT_COLUMNS, ("proposals", "proposals", 9),
+                                             ("proposals_right", "right", 6),
+                                             ("proposal_precision", "precision%", 10)))
+    half_res.update(stranger_table(extra, figures))
     shown = half_res[args.errors_from]
     for text, gold, ours in shown["errors"][: args.errors]:
         if isinstance(gold, list):

@@ -15,8 +15,19 @@ unknown name (the robot must ask back) and a question the KB cannot answer.
   printed either (first measured at 88.9 %, against 100 % on *held-out*: the grammar had
   learnt the first set's wording).  Its twin half (the other 36 items written with it) went
   into *dev*;
-* *dev* (``questions_dev.jsonl``, 101 items) is what the grammar and the answers were
-  developed on (``--errors`` prints its failures).
+* *held-out-3* (``questions_heldout3.jsonl``, 50 items) was written after *held-out-2*
+  reached 97 %, again before reading the grammar or the other sets (only the examples'
+  ``tags.yaml``), 100 items across every kind above, worded as many strangers would
+  (polite forms, "could you tell me", "whereabouts", "got any", "pls", "right now",
+  compound subjects, contractions, a few typos); the odd lines form this set, whose
+  failures are never printed, the even lines went into *dev* (first measured at 72.0 %);
+* *dev* (``questions_dev.jsonl``, 271 items) is what the grammar and the answers were
+  developed on (``--errors`` prints its failures): the first 107, the 50 even lines of
+  *held-out-3*'s batch, then 114 sentences written while fixing those, each a new wording
+  of a kind the batch had shown weak (same author, never copied from a held-out set).
+
+Only the totals of the held-out sets are printed, never their failures; the held-out-3
+per-kind counts are left out too (printed and in the JSON line: its total only).
 
 An item is right when the reply holds every expected word (``a|b``: either), starts
 with "Yes"/"No" for a yes/no question, asks back when it should (and only then), states
@@ -57,7 +68,8 @@ sys.path.insert(0, str(ROOT))
 
 SETS = {"dev": ROOT / "tests" / "semmap" / "questions_dev.jsonl",
         "held-out": ROOT / "tests" / "semmap" / "questions_heldout.jsonl",
-        "held-out-2": ROOT / "tests" / "semmap" / "questions_heldout2.jsonl"}
+        "held-out-2": ROOT / "tests" / "semmap" / "questions_heldout2.jsonl",
+        "held-out-3": ROOT / "tests" / "semmap" / "questions_heldout3.jsonl"}
 _DIAGNOSTIC = re.compile(r"at character \d|grammar|\^|unexpected (word|character)|Traceback", re.IGNORECASE)
 _METRES = re.compile(r"(\d+(?:\.\d+)?)\s*m\b")
 
@@ -201,6 +213,8 @@ def run(errors: bool = False) -> dict:
             result[set_name] = {"n": n, "right": round(100 * right / n, 1),
                                 "baseline_right": round(100 * base_right / n, 1),
                                 "kinds": {k: f"{sum(v)}/{len(v)}" for k, v in sorted(by_kind.items())}}
+            if set_name == "held-out-3":
+                result[set_name]["kinds"] = {}  # its total only (see the module doc)
             if errors and set_name == "dev":
                 for it, reply in failures:
                     print(f"  FAIL [{it['world']}] {it['text']!r} -> {reply}")
@@ -246,8 +260,9 @@ def main() -> None:
     r = run(errors)
     for name in SETS:
         s = r[name]
-        print(f"{name:9} n={s['n']:3}  right {s['right']:5.1f} %   keyword baseline {s['baseline_right']:5.1f} %")
-        print("          " + "  ".join(f"{k} {v}" for k, v in s["kinds"].items()))
+        print(f"{name:10} n={s['n']:3}  right {s['right']:5.1f} %   keyword baseline {s['baseline_right']:5.1f} %")
+        if s["kinds"]:
+            print("          " + "  ".join(f"{k} {v}" for k, v in s["kinds"].items()))
     lat = r["latency_ms"]
     print(f"question answered (parse + query + sentence): median {lat['median']} ms, p90 {lat['p90']} ms; "
           f"with a metric route (how far, the way): median {lat['route_median']} ms")

@@ -244,6 +244,8 @@ _PERSON_NOUNS = frozenset(
 )
 
 _SPACE = re.compile(r"\s+")
+#: a hesitation inside a span ("the uh kitchen"): the grammars ignore it (common.lark's FILLER)
+_FILLER = re.compile(r"(?<![\w'-])(?:u+m+|u+h+m*|e+r+m*)(?![\w'-])", re.IGNORECASE)
 
 #: places said with no determiner ("go to kitchen"): a bare word after "to" that is none of
 #: these is taken for a person's name ("take the screwdriver to daniele")
@@ -300,7 +302,7 @@ class FrameBuilder(Transformer):
     def span(self, start: int, end: int) -> str:
         if self.offsets is not None:
             start, end = self.offsets[start], self.offsets[end]
-        return _norm(self.text[start:end])
+        return _norm(_FILLER.sub("", self.text[start:end]))
 
     def __default__(self, data: str, children: list, meta: Any) -> Any:
         name = data.rsplit("__", 1)[-1]
@@ -559,7 +561,48 @@ class MotionFrames(FrameBuilder):
                 prev = next((p.lexical_unit for p in reversed(out) if p.name is FrameName.MOTION), "go")
                 f = Frame(f.name, f.elements, prev, f.text)
             out.append(f)
-        return Frames(out, unknown)
+        return Frames(_closure_pronouns(out), unknown)
+
+
+#: elements whose span names a thing a pronoun said next may stand for
+_THING_ROLES = frozenset(
+    "THEME GOAL SOURCE GROUND SOUGHT_ENTITY DEVICE CONTAINER_PORTAL CONTAINING_OBJECT PATH LOCATION "
+    "ITEM ENTITY".split()
+)
+_THING_PRONOUNS = frozenset("it them this that these those".split())
+#: the words a place phrase starts with before its noun phrase: "in front of | the door"
+_PLACE_LEAD = frozenset(
+    "to into onto towards toward in on at near next close nearest inside behind under beside between "
+    "above below beneath by from out of away back straight over up down through along across past "
+    "front top via".split()
+)
+
+
+def _antecedent_head(frame: Frame) -> str:
+    """The head noun of the last thing ``frame`` names ("in front of the main door": "door"), or ""."""
+    span = next((s for n, s in reversed(frame.elements) if n in _THING_ROLES), "")
+    words = span.lower().split()
+    while words and words[0] in _PLACE_LEAD:
+        words.pop(0)
+    head = head_word(" ".join(words))
+    return "" if head in _THING_PRONOUNS or head in _PERSON_NOUNS else head
+
+
+def _closure_pronouns(frames: list[Frame]) -> list[Frame]:
+    """CLOSURE frames whose object is a pronoun, their role named by what the pronoun stands for:
+    the last thing the command before named ("put the milk in the fridge and close it": the fridge,
+    a CONTAINING_OBJECT; "go to the main door and open it": a CONTAINER_PORTAL)."""
+    out = list(frames)
+    for i in range(1, len(out)):
+        f = out[i]
+        role = next((n for n, _ in f.elements if n in ("CONTAINER_PORTAL", "CONTAINING_OBJECT")), None)
+        if f.name is not FrameName.CLOSURE or role is None or f.get(role).lower() not in _THING_PRONOUNS:
+            continue
+        head = _antecedent_head(out[i - 1])
+        if head:
+            new = "CONTAINER_PORTAL" if head in _PORTALS else "CONTAINING_OBJECT"
+            out[i] = _renamed(f, lambda n, _: new if n == role else n)
+    return out
 
 
 def fact_frame(frame: Frame, *, question: bool = False) -> Frame:

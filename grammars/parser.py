@@ -27,6 +27,7 @@ Examples:
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import importlib
 import os
@@ -52,6 +53,8 @@ from grammars.frames import (
     ParseError,
 )
 from grammars.fallback import propose as _propose
+from grammars.leadin import ends_a_statement, holds_a_command, located_lead_in
+from grammars.repair import without_repeats
 from grammars.question_frames import QuestionFrames
 from grammars.words import Context, split_clitics
 
@@ -96,7 +99,9 @@ _SETS: dict[Context, tuple[tuple[str, ...], type[FrameBuilder]]] = {
 #: other text with it last
 _QUESTION_START = re.compile(
     r"^\W*(?:(?:robot|hey|hi|so|ok|okay|um|uh|well|and|sorry|excuse\s+me)\b[\s,]*)*"
-    r"(?:where|what|what's|whats|which|who|how|is|are|does|do|list|name|any\s+idea|(?:in|inside)\s+(?:which|what)"
+    r"(?:where|whereabouts|wheres|wher|what|what's|whats|wat|which|who|how|is|are|does|do|list|name|any\s+idea"
+    r"|(?:in|inside)\s+(?:which|what)"
+    r"|got\s+(?:any|a|an)|have\s+(?:we|you)\s+got"
     r"|(?:(?:can|could|would|will)\s+you\s+)?(?:tell|show)\s+(?:me|us)|i\s+wonder|i'?d\s+like\s+to\s+know)\b",
     re.IGNORECASE)
 
@@ -356,20 +361,38 @@ class Parser:
                     command = self.after_lead_in(text, (Context.MOTION,))
                     if command:
                         return command
+                if holds_a_command(self, frames):
+                    # "my phone is on the bed bring it here": a statement, then a command
+                    command = self.after_lead_in(text, (Context.MOTION,), located_first=True)
+                    if command:
+                        return command
             return frames
         if deferred:
             return deferred
         frames = self.after_lead_in(text)
         if frames:
             return frames
+        repaired = without_repeats(text)
+        if repaired != text:
+            # "go to the the kitchen": a word said twice, read once (grammars/repair.py)
+            try:
+                frames = self._parse(repaired, context)
+            except ParseError:
+                pass
+            else:
+                frames[:] = [dataclasses.replace(f, text=text) for f in frames]
+                return frames
         raise _parse_error(text, errors)
 
-    def after_lead_in(self, text: str, sets: tuple[Context, ...] = (Context.MOTION, Context.CATEGORIZATION)
-                      ) -> list[Frame]:
+    def after_lead_in(self, text: str, sets: tuple[Context, ...] = (Context.MOTION, Context.CATEGORIZATION),
+                      *, located_first: bool = False) -> list[Frame]:
         """Frames of the command that follows a lead-in clause, or [] if there is none.
 
         Only the command and statement sets are tried on the tail (an answer
-        is never read out of a longer utterance).
+        is never read out of a longer utterance).  A lead-in that says where
+        a thing is ("my phone is on the bed") keeps its BEING_LOCATED frames,
+        before the command's, as HuRIC annotates it; with ``located_first``
+        only a lead-in that is a statement is accepted.
 
         Examples:
             >>> [f.name.value for f in default_parser().after_lead_in("i 'm tired switch off the light")]
@@ -393,8 +416,12 @@ class Parser:
                     continue
                 if c is Context.CATEGORIZATION and _about_a_person(frames):
                     continue
-                if frames:
-                    return [Frame(f.name, f.elements, f.lexical_unit, text) for f in frames]
+                if not frames:
+                    continue
+                lead = located_lead_in(self, text[:words[k][0]])
+                if located_first and not ends_a_statement(self, text[:words[k][0]], words[k][1], lead):
+                    break
+                return [Frame(f.name, f.elements, f.lexical_unit, text) for f in (lead or []) + frames]
         return []
 
 

@@ -16,15 +16,18 @@ Examples:
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
-from lark import v_args
+from lark import Tree, v_args
 
 from grammars.frames import Frame, FrameBuilder, FrameName, _Element, _flatten, fact_frame
 from grammars.vocabulary import PERSON_WORDS, ROOM_WORDS, attribute_of
 
 __all__ = ["QuestionFrames"]
 
+#: "and" between the two places of "the distance between the lab and the bathroom"
+_BETWEEN = re.compile(r"\s+and\s+", re.IGNORECASE)
 #: prepositions after which a place is a neighbour: "which rooms are next to the corridor"
 _NEIGHBOUR = ("next to", "adjacent to", "beside", "near", "close to", "off", "by")
 
@@ -92,13 +95,31 @@ class QuestionFrames(FrameBuilder):
         if not head:
             split = _attribute_of_phrase(entity)
             if split is not None:
-                name, attr_words, rest = split
-                role = {"COLOR": "COLOR", "SUBSTANCE": "SUBSTANCE", "DIMENSION": "DIMENSION", "TYPE": "CATEGORY"}[name]
-                thing = "OBJECT" if name == "DIMENSION" else "ITEM" if name == "TYPE" else "ENTITY"
-                return self._q(FrameName(name), [(role, attr_words), (thing, rest)], wh)
+                return self._attribute_frame(split, wh)
         return self._q(FrameName.TYPE, [("CATEGORY", wh), ("ITEM", entity)], wh)
 
     wh_embedded = wh_be
+
+    @v_args(meta=True)
+    def attr_direct(self, meta: Any, children: list) -> list[Frame]:
+        """colour / size / material of X? (the attribute alone)."""
+        return self.attr_embedded(meta, children)
+
+    @v_args(meta=True)
+    def attr_embedded(self, meta: Any, children: list) -> list[Frame]:
+        """tell me the colour / size / material of X (an attribute asked as a noun)."""
+        entity = self._text(self._by_name(self._elements(children), "ENTITY")[0])
+        split = _attribute_of_phrase(entity)
+        if split is None:
+            return self._q(FrameName.TYPE, [("CATEGORY", ""), ("ITEM", entity)], "")
+        return self._attribute_frame(split, "")
+
+    def _attribute_frame(self, split: tuple[str, str, str], wh: str) -> list[Frame]:
+        """The frame of "the colour of the sofa" (``split``: attribute, its words, the thing)."""
+        name, attr_words, rest = split
+        role = {"COLOR": "COLOR", "SUBSTANCE": "SUBSTANCE", "DIMENSION": "DIMENSION", "TYPE": "CATEGORY"}[name]
+        thing = "OBJECT" if name == "DIMENSION" else "ITEM" if name == "TYPE" else "ENTITY"
+        return self._q(FrameName(name), [(role, attr_words), (thing, rest)], wh or attr_words)
 
     @v_args(meta=True)
     def wh_located(self, meta: Any, children: list) -> list[Frame]:
@@ -127,6 +148,12 @@ class QuestionFrames(FrameBuilder):
         if holder.lower() in PERSON_WORDS:
             return self._q(FrameName.EXISTENCE, [("ENTITY", wh), ("PLACE", where)], wh)
         return self._q(FrameName.BEING_LOCATED, [("THEME", wh), ("LOCATION", holder)], wh)
+
+    @v_args(meta=True)
+    def where_lead(self, meta: Any, children: list) -> list[Frame]:
+        """where does the corridor lead: the rooms it connects to (ADJACENCY)."""
+        els = self._elements(children)
+        return self._q(FrameName.ADJACENCY, [("FIGURE", "where"), ("GROUND", self._one(els, "GROUND"))], "where")
 
     @v_args(meta=True)
     def wh_connected(self, meta: Any, children: list) -> list[Frame]:
@@ -162,8 +189,10 @@ class QuestionFrames(FrameBuilder):
         els = self._elements(children)
         pairs = [("ENTITY", self._one(els, "ENTITY")), ("STATE", self._one(els, "STATE")),
                  ("SUBSTANCE", self._one(els, "SUBSTANCE"))]
-        base = Frame(FrameName.STATE_OF_ENTITY, tuple((n, s) for n, s in pairs if s), self._lu(meta, els).lower(),
-                     self.text)
+        either = any(isinstance(c, Tree) and c.data == "q_either" for c in children)
+        # "is the window open or closed?": lexical unit "or", the value asked (semmap/questions.py)
+        base = Frame(FrameName.STATE_OF_ENTITY, tuple((n, s) for n, s in pairs if s),
+                     "or" if either else self._lu(meta, els).lower(), self.text)
         return [fact_frame(base, question=True)]
 
     @v_args(meta=True)
@@ -182,13 +211,18 @@ class QuestionFrames(FrameBuilder):
     @v_args(meta=True)
     def distance_q(self, meta: Any, children: list) -> list[Frame]:
         els = self._elements(children)
-        return self._q(FrameName.DISTANCE, [("GOAL", self._one(els, "GOAL")), ("SOURCE", self._one(els, "SOURCE"))],
-                       "how far")
+        goal, source = self._one(els, "GOAL"), self._one(els, "SOURCE")
+        between = _BETWEEN.split(goal, maxsplit=1)
+        if not source and len(between) == 2 and "between" in self.span(meta.start_pos, meta.end_pos).lower():
+            # "the distance between the lab and the bathroom": from the first to the second
+            source, goal = "from " + between[0], between[1]
+        return self._q(FrameName.DISTANCE, [("GOAL", goal), ("SOURCE", source)], "how far")
 
     @v_args(meta=True)
     def way_q(self, meta: Any, children: list) -> list[Frame]:
         els = self._elements(children)
-        return self._q(FrameName.MOTION, [("GOAL", self._one(els, "GOAL"))], self._lu(meta, els))
+        return self._q(FrameName.MOTION, [("GOAL", self._one(els, "GOAL")), ("SOURCE", self._one(els, "SOURCE"))],
+                       self._lu(meta, els))
 
     way_embedded = way_q
 
@@ -196,12 +230,27 @@ class QuestionFrames(FrameBuilder):
         return [f for f in _flatten(children) if isinstance(f, Frame)]
 
 
+#: attribute nouns people use beside those of grammars.vocabulary
+_MORE_ATTRIBUTES = {"measurements": "DIMENSION", "measures": "DIMENSION", "dimension": "DIMENSION",
+                    "shade": "COLOR", "sizes": "DIMENSION",
+                    # quantities the map does not keep, asked all the same (semmap/questions.py says so)
+                    "weight": "DIMENSION", "price": "DIMENSION", "cost": "DIMENSION", "age": "DIMENSION",
+                    "value": "DIMENSION", "temperature": "DIMENSION"}
+
+
+def _attribute(word: str) -> str | None:
+    return attribute_of(word) or _MORE_ATTRIBUTES.get(word.lower())
+
+
 def _attribute_of_phrase(phrase: str) -> tuple[str, str, str] | None:
-    """"the colour of the sofa" -> ("COLOR", "the colour", "the sofa"), or None."""
+    """"the colour of the sofa" -> ("COLOR", "the colour", "the sofa"); "the sofa's colour" ->
+    ("COLOR", "colour", "the sofa"); else None."""
     words = phrase.split()
+    if len(words) > 1 and words[-2].lower().endswith("'s") and _attribute(words[-1]):
+        return _attribute(words[-1]), words[-1], " ".join(words[:-2] + [words[-2][:-2]])
     for i, w in enumerate(words[:3]):
         if w.lower() == "of" and i > 0:
-            attr = attribute_of(words[i - 1])
+            attr = _attribute(words[i - 1])
             if attr is None or i + 1 >= len(words):
                 return None
             return attr, " ".join(words[:i]), " ".join(words[i + 1:])

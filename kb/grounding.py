@@ -173,12 +173,12 @@ _PREPOSITIONS = [
     "over", "up", "down", "around", "round", "by", "above", "below", "beneath", "opposite",
     "outside", "all the way to", "as far as", "straight", "back",
 ]
-_DETERMINERS = {"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "his",
+_DETERMINERS = {"the", "teh", "a", "an", "this", "that", "these", "those", "my", "your", "our", "his",
                 "her", "their", "some", "any", "all", "both", "every", "each", "another"}
 # relative phrases: "the window in the corridor", "the printer that is in the lab"
 _RELATIVE = re.compile(
     r"^(?P<head>.+?)\s+(?:(?:that|which|who)\s+(?:is|are|'s)\s+)?"
-    r"(?:in|inside|of|at|on)\s+(?P<area>.+)$")
+    r"(?:in|inside|of|at|on|to|into)\s+(?P<area>.+)$")
 _CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
 _WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
 
@@ -238,12 +238,30 @@ def _singular(phrase: str) -> str:
     return " ".join(words[:-1] + [w])
 
 
-def _variants(phrase: str) -> list[str]:
-    """Spellings a label may have for the phrase: "phd room", "phd rooms", "phdroom"."""
+#: everyday words for the labels the examples and the domain use (British and American)
+_SYNONYMS = {"telly": "tv", "tele": "tv", "couch": "sofa", "settee": "sofa", "refrigerator": "fridge",
+             "loo": "toilet", "lavatory": "toilet", "wc": "toilet", "cooker": "oven", "lift": "elevator",
+             "rubbish bin": "trash bin", "garbage can": "trash bin", "trash can": "trash bin", "bin": "trash bin",
+             "waste bin": "trash bin", "wastebasket": "trash bin", "dustbin": "trash bin",
+             "cellphone": "phone", "mobile": "phone", "bookcase": "bookshelf", "book shelf": "bookshelf",
+             "lounge": "living room", "sitting room": "living room", "faucet": "tap"}
+#: the one-word synonyms, also said inside a longer phrase ("the kitchen telly")
+_WORD_SYNONYMS = {k: v for k, v in _SYNONYMS.items() if " " not in k and " " not in v}
+
+
+def _variants(phrase: str, synonyms: bool = True) -> list[str]:
+    """Spellings a label may have for the phrase: "phd room", "phd rooms", "phdroom"
+    (and, with ``synonyms``, everyday words for it: "the telly" -> "tv")."""
     base = normalise_phrase(phrase)
     # a symbol typed as a name: "phdRoom" -> "phd room"
     camel = normalise_phrase(symbol_phrase(_strip_preposition(" ".join(phrase.split()))))
     out = [base, _singular(base), base.replace(" ", ""), base.replace(" ", "_"), base.replace("-", " "), camel]
+    # "the professor's office" -> "professor office"; "the telly" -> "tv", "the couch" -> "sofa"
+    bare = " ".join(w for w in base.split() if w != "s")
+    out += [bare, _singular(bare)]
+    if synonyms:
+        synonym = _SYNONYMS.get(bare) or " ".join(_WORD_SYNONYMS.get(w, w) for w in bare.split())
+        out += [synonym, _singular(synonym)]
     seen: list[str] = []
     for v in out:
         if v and v not in seen:
@@ -259,9 +277,14 @@ def _camel(phrase: str) -> str:
 # ----- KB look-ups -----------------------------------------------------------
 
 def _labelled(kb: Any, phrase: str) -> list[str]:
-    """Symbols whose label is one of the phrase's spellings (any case)."""
+    """Symbols whose label is one of the phrase's spellings (any case); a label the world
+    gives ("the loo" for the bathroom) wins over an everyday synonym ("loo" -> toilet)."""
+    return _labelled_as(kb, phrase, synonyms=False) or _labelled_as(kb, phrase, synonyms=True)
+
+
+def _labelled_as(kb: Any, phrase: str, synonyms: bool) -> list[str]:
     found: list[str] = []
-    for v in _variants(phrase):
+    for v in _variants(phrase, synonyms):
         for answer in kb.query(term("label", Var("S"), v)):
             if isinstance(answer["S"], str) and answer["S"] not in found:
                 found.append(answer["S"])
@@ -272,7 +295,7 @@ def _labelled(kb: Any, phrase: str) -> list[str]:
             found.append(sym)
     if not found:
         # labels in another case ("PhD room"): compare normalised
-        target = set(_variants(phrase))
+        target = set(_variants(phrase, synonyms))
         for answer in _all_labels(kb):
             if normalise_phrase(answer[1]) in target and answer[0] not in found:
                 found.append(answer[0])

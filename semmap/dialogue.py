@@ -242,7 +242,8 @@ class Dialogue:
         actions = []
         while todo:
             frame = todo.pop(0)
-            if frame.name is FrameName.BEING_LOCATED and (frame.get("THEME") or "").lower() in {"that", "which", "who"}:
+            if frame.name is FrameName.BEING_LOCATED and not frame.question and \
+                    (frame.get("THEME") or "").lower() in {"that", "which", "who"}:
                 continue  # a relative clause, already part of the previous element
             if about_the_map(frame):
                 # a question answered from the KB, or a fact about a known thing noted

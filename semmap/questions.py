@@ -34,7 +34,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from grammars.frames import Frame, FrameName
-from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES
+from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES, attribute_of
 from kb.errors import SemmapError
 from kb.grounding import (Action, Grounding, Referent, class_of_phrase, class_phrase, domain_hint,
                           ground_phrase, name_of, normalise_phrase, resolve, symbol_phrase)
@@ -52,9 +52,19 @@ NEAR_METRES = 2.0
 #: source, target -> a route with ``length`` (metres) and ``waypoints``; source None: the robot
 Router = Callable[[Any, Any], Any]
 
-_ROBOT = {"you", "yourself", "robot", "the robot"}
+_ROBOT = {"you", "yourself", "robot", "the robot", "u", "ya"}
+#: "what's your location?", "your position": the robot's place
+_ROBOT_PLACE = re.compile(r"^(?:your|the\s+robot'?s)\s+(?:current\s+|exact\s+)?(?:location|position|whereabouts)$",
+                         re.IGNORECASE)
+#: the speaker: "where am I?"
+_SPEAKER = {"i", "me", "we", "us", "myself"}
 _EVERYWHERE = {"", "building", "house", "home", "map", "world", "flat", "apartment", "here", "place",
-               "whole building", "whole house", "there"}
+               "whole building", "whole house", "there", "whole place", "whole map", "your map"}
+#: what a whole map may be called when no area of it has that name
+_BUILDINGS = frozenset({"office", "offices", "office building", "lab building", "school", "hospital", "home",
+                        "house", "flat", "apartment", "building"})
+#: a THEME or ENTITY that names no class: every object ("list everything in the kitchen")
+_ANYTHING = ("objects", "things", "object", "thing", "", "everything", "anything", "stuff", "items", "item")
 _PART_WORDS = ("pieces of", "piece of", "kinds of", "kind of", "types of", "type of", "sorts of", "sort of",
                "items of", "item of")
 _NUMBERS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve"]
@@ -136,8 +146,14 @@ def _cap(text: str) -> str:
     return text[:1].upper() + text[1:]
 
 
+#: nouns that are counted in pieces: "a piece of furniture", never "a furniture"
+_MASS_NOUNS = frozenset({"furniture", "tableware", "cutlery", "clothing", "food", "equipment"})
+
+
 def _count(n: int, word: str) -> str:
     number = _NUMBERS[n] if n < len(_NUMBERS) else str(n)
+    if word in _MASS_NOUNS:
+        return f"a piece of {word}" if n == 1 else f"{number} pieces of {word}"
     if n == 1:
         return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
     return f"{number} {_plural(word)}"
@@ -149,14 +165,26 @@ def _listing(items: list[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
+#: where a noun phrase's head ends: "the desks in the phd room" -> "the desks"
+_AFTER_HEAD = re.compile(r"\s+(?:in|on|of|at|near|by|next|inside|behind|beside|under|with|that|which)\s.*$",
+                         re.IGNORECASE)
+
+
 def _is_plural(phrase: str) -> bool:
-    words = normalise_phrase(phrase).split()
+    words = normalise_phrase(_AFTER_HEAD.sub("", phrase.strip())).split()
     return bool(words) and words[-1].endswith("s") and not words[-1].endswith("ss")
 
 
+#: a relative clause after a listed noun: "the rooms (that) you know", "the things we have"
+_KNOWN_TAIL = re.compile(r"\s+(?:that\s+|which\s+)?(?:you|we|i|they)\s+(?:know|have|see|saw|remember|found)"
+                         r"(?:\s+(?:of|about))?$")
+
+
 def _strip_parts(phrase: str) -> str:
-    """"pieces of furniture" -> "furniture"; "which rooms" -> "rooms"."""
-    words = normalise_phrase(phrase)
+    """"pieces of furniture" -> "furniture"; "which rooms" -> "rooms"; "the rooms you know" -> "rooms"."""
+    words = _KNOWN_TAIL.sub("", normalise_phrase(phrase))
+    if words == "whats" or words.startswith("whats "):
+        words = words[len("whats"):].strip()
     for w in ("which ", "what ", "who "):
         if words.startswith(w):
             words = words[len(w):]
@@ -243,8 +271,16 @@ def _symbol(kb: Any, frame: Frame, element: str) -> str:
 
 
 def _symbols(kb: Any, frame: Frame, element: str) -> list[str]:
-    """Every symbol a plural phrase names ("the armchairs"), else the one of :func:`_symbol`."""
+    """Every symbol a plural phrase names ("the armchairs"), or each part of a compound
+    ("the sink and the toilet") names, else the one of :func:`_symbol`."""
     phrase = frame.get(element) or ""
+    parts = _conjuncts(phrase)
+    if len(parts) > 1:
+        out: list[str] = []
+        for part in parts:
+            out += [s for s in _symbols(kb, replace(frame, elements=_with_element(frame, element, part)), element)
+                    if s not in out]
+        return out
     if _is_plural(phrase):
         found = [s for s in ground_phrase(kb, phrase).symbols if kb.ask(term("instance_of", s, Var("_C")))]
         if len(found) > 1:
@@ -252,10 +288,33 @@ def _symbols(kb: Any, frame: Frame, element: str) -> list[str]:
     return [_symbol(kb, frame, element)]
 
 
+#: "and" / "or" between two noun phrases (a determiner follows it)
+_CONJUNCTION = re.compile(r"\s*,?\s+(?:and|or)\s+(?=(?:the|a|an|my|your|our|this|that)\s)", re.IGNORECASE)
+
+
+def _conjuncts(phrase: str) -> list[str]:
+    """"the sink and the toilet" -> ["the sink", "the toilet"]; one phrase -> [phrase]."""
+    return [p for p in _CONJUNCTION.split(phrase.strip()) if p.strip()] or [phrase]
+
+
+def _with_element(frame: Frame, element: str, text: str) -> tuple[tuple[str, str], ...]:
+    """``frame``'s elements with ``element`` said as ``text``."""
+    return tuple((n, text if n == element else v) for n, v in frame.elements)
+
+
+def _everywhere(kb: Any, phrase: str) -> bool:
+    """True when ``phrase`` names the whole map: "the building", "the house", "the map", and
+    "the office" or "the flat" when no area of the map is called so."""
+    words = normalise_phrase(phrase)
+    if words in _EVERYWHERE:
+        return True
+    return words in _BUILDINGS and not any(kb.ask(term("area", s)) for s in ground_phrase(kb, words).symbols)
+
+
 def _place(kb: Any, frame: Frame, element: str) -> str | None:
     """The area (or thing) an optional place element names; None for the whole building."""
     phrase = frame.get(element) or ""
-    if normalise_phrase(phrase) in _EVERYWHERE:
+    if _everywhere(kb, phrase):
         return None
     return _symbol(kb, frame, element)
 
@@ -269,8 +328,13 @@ def _class(kb: Any, phrase: str) -> str | None:
 
 def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     phrase = normalise_phrase(frame.get("SOUGHT_ENTITY") or "")
-    if phrase in _ROBOT or (frame.get("SOUGHT_ENTITY") or "").lower() in _ROBOT:
+    if phrase in _ROBOT or (frame.get("SOUGHT_ENTITY") or "").lower() in _ROBOT or \
+            _ROBOT_PLACE.match((frame.get("SOUGHT_ENTITY") or "").strip()):
         return _robot_where(kb, frame)
+    if phrase in _SPEAKER:
+        # "where am I?": the map holds the robot, not the people it talks to
+        me = _robot_where(kb, frame)
+        return Answer(frame, f"I don't know where you are: I cannot see people in the map. {me.reply}", me.goal)
     symbols = _symbols(kb, frame, "SOUGHT_ENTITY")
     if len(symbols) > 1:
         goal = term("located_in", Var("X"), Var("Area"))
@@ -339,10 +403,25 @@ def _being_located(kb: Any, frame: Frame) -> Answer:
     """what is in / near X (THEME a wh-phrase, maybe naming a class: "which desks")."""
     loc = frame.get("LOCATION") or ""
     low = loc.lower().strip()
-    near = low.startswith(("near", "next to", "beside", "close to", "by", "around", "in front of", "behind"))
+    near = low.startswith(("near", "next to", "beside", "close to", "close by", "by", "around", "round", "in front of",
+                           "behind"))
+    around = re.match(r"(?:close\s+by|nearby|around|round)\s+", loc, re.IGNORECASE)
+    if around:
+        # "what's around the sofa": near it
+        loc = "near " + loc[around.end():]
+        low = loc.lower()
+        frame = replace(frame, elements=_with_element(frame, "LOCATION", loc))
+    if (frame.get("THEME") or "").lower().split()[:1] == ["who"]:
+        return Answer(frame, f"I don't know who is {loc or 'there'}: I keep things and places in the map, not people.")
+    if not near and _everywhere(kb, loc):
+        # "which objects are in the map", "what rooms does this house have": the whole world
+        return _list(kb, replace(frame, elements=(("ENTITY", frame.get("THEME") or ""),)))
     place = _symbol(kb, frame, "LOCATION")
     cls = _class(kb, frame.get("THEME") or "")
-    cls = None if cls in (None, "PhysicalObject") or _strip_parts(frame.get("THEME") or "") in ("objects", "things") else cls
+    cls = None if cls in (None, "PhysicalObject") or _strip_parts(frame.get("THEME") or "") in _ANYTHING else cls
+    if near and _is_area(kb, place) and not low.startswith(("in front of", "behind")):
+        # "what is next to the living room": the rooms beside a room are its neighbours
+        return _adjacency(kb, replace(frame, elements=(("GROUND", loc),)))
     if near or not _is_area(kb, place):
         goal, found = _near(kb, place)
         where = f"near {_the(kb, place)}"
@@ -384,7 +463,7 @@ def _quantity(kb: Any, frame: Frame) -> Answer:
         rooms = a["L"] if a else []
         return Answer(frame, f"There {'is' if len(rooms) == 1 else 'are'} {_count(len(rooms), words.split()[-1].rstrip('s'))}"
                              f": {_listing([_the(kb, r) for r in rooms])}." if rooms else "I know no rooms.", goal)
-    cls = _class(kb, phrase)
+    cls = "PhysicalObject" if words in _ANYTHING else _class(kb, phrase)
     area = _place(kb, frame, "LOCATION")
     where = f" in {_the(kb, area)}" if area else ""
     if cls is None:
@@ -413,6 +492,9 @@ def _quantity(kb: Any, frame: Frame) -> Answer:
 def _existence(kb: Any, frame: Frame) -> Answer:
     entity = frame.get("ENTITY") or ""
     listing = entity.lower().split()[:1] in (["which"], ["what"]) or frame.lexical_unit in ("list", "name")
+    if normalise_phrase(entity) in ("anything", "something", "everything") and frame.get("PLACE"):
+        # "is there anything near the sofa?", "anything in the kitchen?": what is there
+        return _being_located(kb, replace(frame, elements=(("THEME", "what"), ("LOCATION", frame.get("PLACE") or ""))))
     if listing:
         return _list(kb, frame)
     area = _place(kb, frame, "PLACE")
@@ -452,7 +534,7 @@ def _list(kb: Any, frame: Frame) -> Answer:
         a = kb.query_one(goal)
         rooms = a["L"] if a else []
         return Answer(frame, f"I know {_count(len(rooms), 'place')}: {_listing([_the(kb, r) for r in rooms])}.", goal)
-    cls = None if words in ("objects", "things", "object", "thing", "") else _class(kb, entity)
+    cls = None if words in _ANYTHING else _class(kb, entity)
     if area is not None:
         goal, found = _things_in(kb, area)
     else:
@@ -483,9 +565,19 @@ def _say_value(key: str, value: Any) -> str:
     return v.replace("_", " ")
 
 
-def _yes_no(kb: Any, frame: Frame) -> Answer:
+#: "is the kitchen far?": a distance asked as a state
+_DISTANCE_STATES = frozenset({"far", "near", "close", "nearby"})
+
+
+def _yes_no(kb: Any, frame: Frame, routes: Router | None = None) -> Answer:
     """is X open / on / red / wooden (STATE_OF_ENTITY, COLOR, SUBSTANCE asked with a value);
     "are the armchairs green": asked of each, yes only if yes for all."""
+    if (frame.get("STATE") or "").lower() in _DISTANCE_STATES and frame.name is FrameName.STATE_OF_ENTITY:
+        return _distance(kb, replace(frame, elements=(("GOAL", frame.get("ENTITY") or ""),)), routes)
+    word = (frame.get("STATE") or "").lower()
+    if frame.name is FrameName.STATE_OF_ENTITY and word and _state_word(word) is None and class_of_phrase(kb, word):
+        # "are desks tables?", "is the desk a table": a kind said as the state
+        return _categorization(kb, replace(frame, elements=(("ITEM", frame.get("ENTITY") or ""), ("CATEGORY", word))))
     symbols = _symbols(kb, frame, "ENTITY")
     if len(symbols) == 1:
         return _yes_no_one(kb, frame, symbols[0])
@@ -569,6 +661,12 @@ def _attribute(kb: Any, frame: Frame) -> Answer:
     return Answer(frame, f"{_cap(the)} is {_say_value(key, value)}{_source_note(source)}.", goal)
 
 
+#: what the map keeps of a thing, said when asked for anything else
+_NOT_KEPT = "the map keeps sizes, colours, materials and states, not that"
+#: quantities people ask for that the map does not keep ("what is the weight of the sofa")
+_UNKEPT = frozenset({"weight", "price", "cost", "age", "value", "temperature"})
+#: the words of "how big is X" that ask for the whole size
+_SIZE_WORDS = ("big", "large", "small", "size", "sized", "dimensions", "tiny", "huge")
 _DIMENSIONS = {"tall": 2, "high": 2, "wide": 0, "long": 0, "deep": 1, "height": 2, "width": 0, "length": 0,
                "depth": 1}
 
@@ -577,12 +675,22 @@ def _dimension(kb: Any, frame: Frame) -> Answer:
     s = _symbol(kb, frame, "OBJECT")
     goal, values = _property(kb, s, "size")
     the = _the(kb, s)
+    asked = (frame.get("DIMENSION") or "").lower().split()
+    if asked == ["how", "much"]:
+        # "how much does the fridge weigh / cost"
+        verb = "weighs" if "weigh" in frame.text.lower() else "costs"
+        return Answer(frame, f"I don't know how much {the} {verb}: {_NOT_KEPT}.", goal)
+    if asked[-1:] and asked[-1] in _UNKEPT:
+        # "what's the weight of the sofa": a quantity the map does not keep
+        return Answer(frame, f"I don't know the {asked[-1]} of {the}: {_NOT_KEPT}.", goal)
+    if asked[:1] == ["how"] and asked[1:] and asked[-1] not in _DIMENSIONS and asked[-1] not in _SIZE_WORDS:
+        # "how heavy is the fridge": a quantity the map does not keep
+        return Answer(frame, f"I don't know how {asked[-1]} {the} is: {_NOT_KEPT}.", goal)
     size = values[0][0] if values else None
     if not (isinstance(size, Compound) and size.arity == 3):
         return Answer(frame, f"I don't know how big {the} is.", goal)
     w, d, h = (float(v) for v in size.args)
     note = _source_note(values[0][1])
-    asked = (frame.get("DIMENSION") or "").lower().split()
     which = next((_DIMENSIONS[a] for a in asked if a in _DIMENSIONS), None)
     if which is not None:
         word = {0: "wide", 1: "deep", 2: "high"}[which]
@@ -596,12 +704,18 @@ def _superclasses(kb: Any, cls: str) -> list[str]:
 
 def _type(kb: Any, frame: Frame) -> Answer:
     phrase = frame.get("ITEM") or ""
+    if _ROBOT_PLACE.match(phrase.strip()):
+        return _robot_where(kb, frame)
+    head = _AFTER_HEAD.sub("", phrase.strip())
+    if _is_plural(phrase) and (_rooms_word(head) or _strip_parts(head) in _ANYTHING):
+        # "what are the rooms?", "what are the things in the lab?": a listing, not a kind
+        return _list(kb, replace(frame, elements=(("ENTITY", head), ("PLACE", phrase.strip()[len(head):].strip()))))
     generic = phrase.lower().split()[:1] in (["a"], ["an"])
     cls = class_of_phrase(kb, phrase) if generic else None
     if cls is not None:
         goal = term("subclass_of", cls, Var("Super"))
         supers = _superclasses(kb, cls)
-        kinds = _listing([_count(1, class_phrase(c)) for c in supers]) if supers else "a class of its own"
+        kinds = _listing([class_phrase(c) for c in supers]) if supers else "a class of its own"
         return Answer(frame, f"{_cap(_count(1, class_phrase(cls)))} is a kind of {kinds}.", goal)
     s = _symbol(kb, frame, "ITEM")
     goal = term("instance_of", s, Var("Class"))
@@ -623,14 +737,34 @@ def _categorization(kb: Any, frame: Frame) -> Answer:
     phrase = frame.get("ITEM") or ""
     generic = phrase.lower().split()[:1] in (["a"], ["an"]) or not phrase.lower().startswith(("the ", "this", "that", "my"))
     item = class_of_phrase(kb, phrase) if generic else None
+    said = _count(1, class_phrase(item)) if item else ""
+    if item is None and _is_plural(phrase):
+        # "are the stools a kind of seat?": asked of each of them
+        things = _symbols(kb, frame, "ITEM")
+        if len(things) > 1:
+            goal = term("isa", things[0], cls)
+            yes = all(kb.ask(term("isa", t, cls)) for t in things)
+            every = "both" if len(things) == 2 else f"all {len(things)}"
+            kinds = _count(2, class_phrase(cls)).split(" ", 1)[1]
+            return Answer(frame, f"{'Yes' if yes else 'No'}, {every} {normalise_phrase(phrase)} are "
+                                 f"{'' if yes else 'not '}{kinds}.", goal)
+    if item is None:
+        # "is the lamp an electronic device?" with two lamps: the same answer for both
+        item = _one_class(kb, phrase)
+        said = f"the {normalise_phrase(phrase)}" if item else said
     if item is None:
         item = _symbol(kb, frame, "ITEM")
         said = _the(kb, item)
-    else:
-        said = _count(1, class_phrase(item))
     goal = term("isa", item, cls)
     yes = kb.ask(goal) and item != cls or item == cls
     return Answer(frame, f"{'Yes' if yes else 'No'}, {said} is {'' if yes else 'not '}{_count(1, class_phrase(cls))}.", goal)
+
+
+def _one_class(kb: Any, phrase: str) -> str | None:
+    """The class of every thing ``phrase`` names when they are several of one class, else None."""
+    found = ground_phrase(kb, phrase).symbols
+    classes = {str(_value(a["C"])) for s in found for a in kb.query(term("instance_of", s, Var("C")))}
+    return classes.pop() if len(found) > 1 and len(classes) == 1 else None
 
 
 def _neighbours(kb: Any, area: str) -> list[tuple[str, str]]:
@@ -674,6 +808,13 @@ def _source(kb: Any, frame: Frame) -> str | None:
 
 
 def _distance(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    goal_words = normalise_phrase(frame.get("GOAL") or "")
+    if (goal_words in _ROBOT or goal_words in _SPEAKER) and frame.get("SOURCE"):
+        # "how far are you from the front door": the robot's distance to the place
+        if goal_words in _SPEAKER:  # "how far am I from the kitchen": said from the robot, who cannot see people
+            said = _distance(kb, replace(frame, elements=(("GOAL", frame.get("SOURCE") or ""),)), routes)
+            return replace(said, reply=f"I don't know where you are; {said.reply[:1].lower()}{said.reply[1:]}")
+        frame = replace(frame, elements=(("GOAL", frame.get("SOURCE") or ""),))
     target = _symbol(kb, frame, "GOAL")
     source = _source(kb, frame)
     goal = _and(term("robot_pose", Var("From")) if source is None else term("position", source, Var("From")),
@@ -686,10 +827,13 @@ def _distance(kb: Any, frame: Frame, routes: Router | None) -> Answer:
 
 def _way(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     target = _symbol(kb, frame, "GOAL")
-    goal = _and(term("robot_pose", Var("From")), term("position", target, Var("To")))
-    route = _route(kb, frame, routes, target, None)
+    source = _source(kb, frame)  # "how do i get to the kitchen from the lab": None, from the robot
+    goal = _and(term("robot_pose", Var("From")) if source is None else term("position", source, Var("From")),
+                term("position", target, Var("To")))
+    route = _route(kb, frame, routes, target, source)
     xy = _robot_pose(kb)
-    here = _area_at(kb, *xy) if xy else None
+    start_area = (_area_at(kb, *xy) if xy else None) if source is None else _area_of(kb, source)
+    here = start_area
     steps = []
     for w in route.waypoints:
         b = str(w.behaviour)
@@ -699,7 +843,7 @@ def _way(kb: Any, frame: Frame, routes: Router | None) -> Answer:
             nxt = rooms[0] if rooms else None
             steps.append(f"through {_the(kb, door)}" + (f" into {_the(kb, nxt)}" if nxt else ""))
             here = nxt or here
-    start = f"From {_the(kb, _area_at(kb, *xy))}" if xy and _area_at(kb, *xy) else "From here"
+    start = f"From {_the(kb, start_area)}" if start_area else "From here"
     if not steps:
         return Answer(frame, f"{start}, {_the(kb, target)} is {route.length:.1f} m away with no door on the way.", goal)
     return Answer(frame, f"{start} go {', then '.join(steps)}: {route.length:.1f} m to {_the(kb, target)}.", goal)
@@ -724,7 +868,24 @@ def _state(kb: Any, frame: Frame) -> Answer:
         return Answer(frame, f"I don't know how to note that {normalise_phrase(frame.get('ENTITY') or 'it')} is "
                              f"{frame.get('STATE') or 'so'}: I keep states such as open, closed, on or off, "
                              "colours and materials.")
-    s = _symbol(kb, frame, "ENTITY")
+    symbols = _symbols(kb, frame, "ENTITY")
+    if len(symbols) > 1:
+        # "the armchairs are blue now": each of them
+        said = [_state_one(kb, frame, s, kv) for s in symbols]
+        every = "both" if len(symbols) == 2 else f"all {len(symbols)}"
+        phrase, value = normalise_phrase(frame.get("ENTITY") or ""), _say_value(*kv)
+        if all(a.changed for a in said):
+            reply = f"Thanks, noted: {every} {phrase} are {value} now."
+        elif not any(a.changed for a in said) and all(a.reply.startswith("I know:") for a in said):
+            reply = f"I know: {every} {phrase} are {value} already."
+        else:
+            reply = " ".join(a.reply for a in said)
+        return Answer(frame, reply, said[0].goal, changed=any(a.changed for a in said))
+    return _state_one(kb, frame, symbols[0], kv)
+
+
+def _state_one(kb: Any, frame: Frame, s: str, kv: tuple[str, str]) -> Answer:
+    """The stated fact ``kv`` (key, value) noted for the one thing ``s``."""
     key, value = kv
     the = _the(kb, s)
     row = kb.query_one(term("object", s, Var("Pose"), Var("Props")))
@@ -773,6 +934,21 @@ def answer(kb: Any, frame: Frame, *, routes: Router | None = None) -> Answer:
     return replace(said, referents=tuple(grounded)) if grounded and not said.asks else said
 
 
+def _either(said: Answer) -> Answer:
+    """"is the window open or closed?": the value said, without the yes or no."""
+    m = re.match(r"^(?:Yes|No), (.*)$", said.reply)
+    return replace(said, reply=_cap(m.group(1))) if m else said
+
+
+def _asks_value(said: str | None) -> bool:
+    """True when a COLOR / SUBSTANCE element asks for the value ("what colour", "the colour",
+    "what material"), False when it offers one ("red", "wood": a yes/no question)."""
+    words = normalise_phrase(said or "").split()
+    low = (said or "").lower().split()
+    return low[:1] in (["what"], ["which"], ["whats"]) or bool(words) and attribute_of(words[-1]) is not None \
+        or words[-1:] == ["material"]
+
+
 def _answer(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     how = _state if not frame.question else _ANSWERS.get(frame.name)
     if how is None:
@@ -793,11 +969,10 @@ _ANSWERS: dict[FrameName, Callable[[Any, Frame, Router | None], Answer]] = {
     FrameName.BEING_LOCATED: lambda kb, f, r: _being_located(kb, f),
     FrameName.EXISTENCE: lambda kb, f, r: _existence(kb, f),
     FrameName.QUANTITY: lambda kb, f, r: _quantity(kb, f),
-    FrameName.STATE_OF_ENTITY: lambda kb, f, r: _yes_no(kb, f),
-    FrameName.COLOR: lambda kb, f, r: _yes_no(kb, f) if not (f.get("COLOR") or "").lower().startswith(("what", "which"))
-    else _attribute(kb, f),
-    FrameName.SUBSTANCE: lambda kb, f, r: _yes_no(kb, f) if not (f.get("SUBSTANCE") or "").lower().startswith(
-        ("what", "which")) else _attribute(kb, f),
+    FrameName.STATE_OF_ENTITY: lambda kb, f, r: _either(_yes_no(kb, f, r)) if f.lexical_unit == "or"
+    else _yes_no(kb, f, r),
+    FrameName.COLOR: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("COLOR")) else _yes_no(kb, f),
+    FrameName.SUBSTANCE: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("SUBSTANCE")) else _yes_no(kb, f),
     FrameName.DIMENSION: lambda kb, f, r: _dimension(kb, f),
     FrameName.TYPE: lambda kb, f, r: _type(kb, f),
     FrameName.CATEGORIZATION: lambda kb, f, r: _categorization(kb, f),

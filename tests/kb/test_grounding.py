@@ -67,6 +67,16 @@ def test_an_area_name_before_a_thing_it_does_not_hold_asks_back(kb):
     assert not r.grounded and r.question
 
 
+def test_a_label_of_the_world_wins_over_an_everyday_synonym(kb):
+    """"loo" is a synonym of "toilet", but a world that calls its office "the loo" means the office."""
+    kb.assert_(term("object", "toilet1", term("pose", 1.2, 1.2, 0.0), []))
+    kb.assert_(term("instance_of", "toilet1", "Toilet"))
+    kb.assert_(term("label", "toilet1", "toilet"))
+    assert g(kb, "go to the loo").referents[0].symbol == "toilet1"
+    kb.assert_(term("label", "office", "the loo"))
+    assert g(kb, "go to the loo").referents[0].symbol == "office"
+
+
 def test_relative_phrase_resolves_with_located_in(kb):
     r = g(kb, "check whether the window in the corridor is open")
     assert r.action is Action.INSPECT and r.referents[0].symbol == "window1"

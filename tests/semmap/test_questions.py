@@ -142,6 +142,55 @@ def test_counting_goes_through_isa(sessions):
         "ten" in s.handle("how many pieces of furniture are there?").reply
 
 
+def test_a_compound_subject_is_answered_for_each_of_its_parts(sessions):
+    s = sessions["home"]
+    assert s.handle("where are the fridge and the sofa?").reply == \
+        "The fridge and the sofa are in the kitchen and the living room."
+    reply = s.handle("what colour are the vase and the cushion?").reply
+    assert "blue" in reply and "yellow" in reply
+
+
+def test_an_attribute_named_as_a_noun_is_asked_not_offered(sessions):
+    # "the colour" asks for the value: never a yes/no answer
+    s = sessions["office"]
+    for text in ("what is the colour of the sofa?", "what's the sofa's colour?", "tell me the colour of the sofa"):
+        assert s.handle(text).reply == "The sofa is red.", text
+
+
+def test_a_plural_statement_changes_each_thing_and_keeps_each_history(examples, tmp_path):
+    path = tmp_path / "world"
+    shutil.copytree(examples["home"], path)
+    with WorldKB.open(path) as kb:
+        turn = Dialogue(kb).handle("the armchairs are blue now")
+        assert not turn.question and turn.reply == "Thanks, noted: both armchairs are blue now."
+        for s in ("armchair1", "armchair2"):
+            assert kb.ask(term("property", s, "color", "blue"))
+            assert kb.query_one(term("object_history", s, Var("Old"), Var("T")))["Old"].args == ("color", "green")
+
+
+def test_everyday_words_and_possessives_ground_to_the_labels(sessions):
+    assert sessions["home"].handle("is the telly on?").reply == "No, the television is off."
+    assert sessions["home"].handle("where is the couch?").reply == "The sofa is in the living room."
+    reply = sessions["office"].handle("what is inside the professor's office?").reply
+    assert "desk" in reply and "bookshelf" in reply
+
+
+def test_what_the_map_does_not_keep_is_said_not_guessed(sessions):
+    s = sessions["home"]
+    assert s.handle("how heavy is the fridge?").reply.startswith("I don't know how heavy the fridge is")
+    assert s.handle("how much does the fridge weigh?").reply.startswith("I don't know how much the fridge weighs")
+    reply = s.handle("who is in the kitchen?").reply
+    assert reply.startswith("I don't know who") and "people" in reply
+
+
+def test_politeness_and_time_words_are_not_part_of_a_name(sessions):
+    s = sessions["office"]
+    for text in ("where is the sofa pls", "where's the sofa at?", "so where's the sofa then?",
+                 "where is the sofa right now, please?", "is there a sofa anywhere?"):
+        turn = s.handle(text)
+        assert not turn.question and "corridor" in turn.reply, (text, turn.reply)
+
+
 def test_a_statement_in_a_read_only_world_changes_nothing(examples):
     before = _world_files(examples["office"])
     with WorldKB.open(examples["office"], readonly=True) as kb:
