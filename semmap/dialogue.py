@@ -38,6 +38,7 @@ from kb.errors import SemmapError
 from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
 from kb.terms import Compound
 from semmap.mentions import Mentions
+from semmap.question_fallback import Guess, guess, understood
 from semmap.questions import about_the_map, answer
 
 __all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
@@ -179,14 +180,38 @@ class Dialogue:
         try:
             frames = self.parser.parse(text, Context.MOTION)
         except ParseError as exc:
+            guessed = guess(self.kb, text)  # a question no grammar takes (semmap.question_fallback)
+            if guessed is not None and guessed.first:
+                return self._guessed_question(text, guessed)
             propose = getattr(self.parser, "propose", None) or default_parser().propose
             frames = propose(text)
             if not frames:
+                if guessed is not None:
+                    return self._guessed_question(text, guessed)
                 reply = self.not_understood(text)
                 return Turn(text, action="NOT_UNDERSTOOD", reply=reply + (f" [debug: {exc}]" if self.debug else ""))
+        if all(f.name is FrameName.CONFIRMATION for f in frames):
+            guessed = guess(self.kb, text)  # an answer with nothing asked: perhaps a question ("in the kitchen, anything?")
+            if guessed is not None:
+                return self._guessed_question(text, guessed)
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
         return with_unknown(self._run(text, self.mentions.resolve(frames)), frames)
+
+    def _guessed_question(self, text: str, guessed: Guess) -> Turn:
+        """The answer to a question no grammar accepts, read from its cues, saying what was
+        understood ("If you are asking where the kettle is: ...")."""
+        turn = self._run(text, [guessed.frame])
+        return replace(turn, reply=understood(guessed.said, turn.reply))
+
+    def _rescued(self, text: str, frames: list[Frame]) -> Turn | None:
+        """A lone question whose name the world does not know, read again from its cues: the
+        answer when the cues find a known name the KB answers without asking back, else None."""
+        guessed = guess(self.kb, text) if len(frames) == 1 and frames[0].question else None
+        if guessed is None or guessed.frame.name is FrameName.LOCATING and guessed.frame.lexical_unit == "bare" \
+                or answer(self.kb, guessed.frame, routes=self.routes).asks:
+            return None
+        return self._guessed_question(text, guessed)
 
     def not_understood(self, text: str) -> str:
         """"I did not understand", and the closest thing the robot can do: a place or thing the
@@ -248,6 +273,9 @@ class Dialogue:
             if about_the_map(frame):
                 # a question answered from the KB, or a fact about a known thing noted
                 ans = answer(self.kb, frame, routes=self.routes)
+                rescued = self._rescued(text, frames) if ans.asks else None
+                if rescued is not None:
+                    return rescued  # a name the grammar cut wrong ("the armchairs, roughly"): the cues' reading
                 g = ans.as_grounding()
                 groundings.append(g)
                 if ans.asks:
