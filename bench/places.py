@@ -19,6 +19,12 @@ Prints, each figure beside its baseline or the paper's:
    the ANG with paper 001's rules alone (``paper_only=True``), with the default (paper +
    the extra rules of ``mapping.placetypes.EXTRA_RULES``), and with the default less each
    extra rule it keeps on and plus each it leaves off (``DEFAULT_OFF``: the ablation);
+   the ``door_split`` rule needs the doors the world knows: here each plan's door lines
+   are its ground-truth doorways, exactly as bench/rooms.py's "doors" condition derives
+   them (``doorways()``: each doorway piece of the ``_gt_segmentation`` image becomes a
+   line), standing for "the user tagged every door" (paper 000's door tags); every
+   configuration gets them except ``paper_only`` and ``default_without_doors`` (the
+   default with no door known, which is also the default less ``door_split``);
    failing checks counted per check, per plan and seed, and which configurations are at
    least as good as paper-only on every run and every check (summed).  The rules were
    first made on FIRST_DEVELOPMENT_PLANS (Freiburg52_scan, office_a).  By issue 16 the
@@ -71,6 +77,7 @@ from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalM
 from mapping.placetypes import DEFAULT_OFF, EXTRA_RULES  # noqa: E402
 from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod  # noqa: E402
 from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
+from bench.rooms import doorways, load_plan  # noqa: E402
 
 ROOMS = ROOT.parent / "shared" / "data" / "rooms"
 DOCS = ROOT / "docs" / "places.md"
@@ -96,8 +103,15 @@ GAP_M = 1.0  # training frames this near a test segment (along the tour) are lef
 C_GRID = (1.0, 10.0, 100.0, 1000.0)
 GAMMA_GRID = (0.25, 1.0, 4.0)  # times the "scale" width 1 / (N_Q var(H))
 DOORWAY = 0.4  # metres: a vertex this near a room counts as at that room's door
+WITHOUT_DOORS = ("paper_only", "default_without_doors")  # the configurations that get no door lines
 CHECKS = ("edges_between_non_adjacent_rooms", "doors_crossed_without_an_edge", "places_spanning_two_rooms",
           "rooms_not_found", "rooms_split_into_several_places", "places_with_a_wrong_label", "same_label_rooms_not_split")
+
+
+def plan_doors(name: str) -> tuple:
+    """The door lines of plan ``name``: its ground-truth doorways (bench/rooms.py's ``doorways``), as segments."""
+    lines, _ = doorways(name, load_plan(name))
+    return tuple((d.p0, d.p1) for d in lines)
 
 
 def plans(names=None):
@@ -229,7 +243,10 @@ def configurations(extra_rules=None, only=None):
     and plus each it leaves off (``DEFAULT_OFF``), and paper + ``extra_rules``; ``only``: these names."""
     base = PlaceGraphParams()
     out = {"paper_only": PlaceGraphParams(paper_only=True), "default": base}
+    out["default_without_doors"] = base  # no door lines given (ang_suite): the door_split rule does nothing
     for rule, off in EXTRA_RULES.items():
+        if rule == "door_split":
+            continue  # the same as default_without_doors
         if rule in DEFAULT_OFF:
             out[f"default_with_{rule}"] = dataclasses.replace(base, **DEFAULT_OFF[rule])
         else:
@@ -316,12 +333,13 @@ def ang_suite(plan_set, seeds, configs, out):
     for name, plan in plan_set.items():
         t0 = time.perf_counter()
         model = plan_model(plan)
+        doors = plan_doors(name)
         for seed in seeds:
             tour, recs = recognised_tour(plan, model, seed)
             acc = 100 * float(np.mean([r.label == plan.categories[int(q)] for r, q in zip(recs, tour.rooms)]))
             row = []
             for c, params in configs.items():
-                b, ang = build(model, tour, recs, params)
+                b, ang = build(model, tour, recs, params if c in WITHOUT_DOORS else dataclasses.replace(params, door_lines=doors))
                 res = ang_checks(plan, b, ang, tour)
                 per[c][f"{name}/{seed}"] = res["failing"]
                 row.append(f"{c.replace('default_without_', '-')}={len(res['failing'])}")

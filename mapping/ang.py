@@ -14,7 +14,7 @@ from typing import Sequence
 import networkx as nx
 import numpy as np
 
-from mapping import placeroutes
+from mapping import placedoors, placeroutes
 from mapping.placetypes import LstmVertex, Place, PlaceGraphParams, Route, place_phrase
 from mapping.spanning import components, mst_edges
 from perception.places import PlaceError
@@ -77,6 +77,14 @@ class AugmentedNavigationGraph:
         3. A place whose two sides are joined only spatially, never
            temporally, with another place's vertex between them, is split
            (MST edges longer than ``interpose_min`` only).
+        4. ``door_split`` with ``door_lines`` (:mod:`mapping.placedoors`): no
+           temporal link between vertices the robot went between across a door
+           line, no MST part, link or absorption across one (transitions that
+           only ever cross a door do not link; a link whose segment crosses one
+           does not join), and every place is split where its MST and links
+           cross a door line (a piece made in the doorway rejoins its place).
+           Eq. (4) still counts every transition: the door is an edge between
+           the two places.
 
         Args:
             vertices, histograms, tam: the LSTM and TAM.
@@ -95,16 +103,25 @@ class AugmentedNavigationGraph:
         groups: dict[str, list[int]] = {}
         for i, lab in enumerate(labels):
             groups.setdefault(lab, []).append(i)
-        links = _temporal_links(tam, labels, associations, frame_labels) if params.temporal else np.zeros((n, n), bool)
+        doors = placedoors.door_array(params.door_lines) if params.door_split else np.zeros((0, 2, 2))
+        epochs, linking_tam = None, tam
+        if len(doors):
+            epochs, linking_tam = _door_free(tam, xy, doors, associations, frame_xy)
+        links = _temporal_links(linking_tam, labels, associations, frame_labels, epochs) if params.temporal else np.zeros((n, n), bool)
         t_ed: dict[str, float] = {}
         parts: list[tuple[str, list[int]]] = []
         for lab, idx in groups.items():
             ii = np.asarray(idx)
             cut, t_ed[lab] = mst_partition(xy[ii], params.fence_k, params.min_split)
+            if len(doors):
+                cut = [piece for _, piece in placedoors.split_at_doors([(lab, c) for c in cut], xy[ii], doors)]
             # Same place: one part of the repeated MST cut, or the robot went from one to the other within the label.
             pa = np.concatenate([np.asarray(c[:-1], np.int64) for c in cut]) if cut else np.zeros(0, np.int64)
             pb = np.concatenate([np.asarray(c[1:], np.int64) for c in cut]) if cut else np.zeros(0, np.int64)
             ta, tb = np.nonzero(np.triu(links[np.ix_(ii, ii)], 1))
+            if len(doors):  # a link whose segment crosses a door line does not join (the jambs are walls)
+                free = ~placedoors.crosses(xy[ii[ta]], xy[ii[tb]], doors)
+                ta, tb = ta[free], tb[free]
             for comp in components(len(ii), np.concatenate([pa, ta]), np.concatenate([pb, tb])):
                 parts.append((lab, sorted(int(ii[k]) for k in comp)))
         if associations is not None and odometer is not None and params.burst_travel > 0:
@@ -117,8 +134,10 @@ class AugmentedNavigationGraph:
                 same = np.asarray([a >= 0 and labels[a] == fl for a, fl in zip(assoc_a.tolist(), frame_labels)], bool)
                 assoc_a = np.where(same, assoc_a, -1)
             seen_at = (assoc_a, fxy)
-        parts = _absorb(parts, xy, tam, params.absorb_reach, seen_at, params.absorb_same_label)
+        parts = _absorb(parts, xy, linking_tam, params.absorb_reach, seen_at, params.absorb_same_label)
         labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal and params.interpose else parts
+        if len(doors):
+            labelled = placedoors.split_at_doors(labelled, xy, doors, links | (linking_tam + linking_tam.T > 0))
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
@@ -270,23 +289,46 @@ def _absorb(parts: list[tuple[str, list[int]]], xy: np.ndarray, tam: np.ndarray,
             return list(zip(labels, parts))
 
 
-def _temporal_links(tam: np.ndarray, labels: Sequence[str], associations: Sequence[int] | None, frame_labels: Sequence[str] | None) -> np.ndarray:
+def _door_free(tam: np.ndarray, xy: np.ndarray, doors: np.ndarray, associations, frame_xy) -> tuple[np.ndarray | None, np.ndarray]:
+    """(door epoch of each frame or None, the TAM less the transitions that only ever cross a door line).
+
+    With the frames' poses, a transition crosses a door when the robot crossed a
+    door line between its two frames; without them (a graph saved before frame
+    poses were kept), when the segment between the two vertices crosses one.
+    """
+    n = tam.shape[0]
+    if associations is not None and frame_xy is not None and len(frame_xy) == len(associations) and len(associations):
+        epochs = placedoors.door_epochs(np.asarray(frame_xy, float), doors)
+        across = placedoors.transitions_across(n, associations, epochs)
+    else:
+        epochs = None
+        across = np.zeros((n, n), bool)
+        a, b = np.nonzero(tam + tam.T > 0)
+        across[a, b] = placedoors.crosses(xy[a], xy[b], doors)
+    return epochs, np.where(across, 0.0, tam)
+
+
+def _temporal_links(tam: np.ndarray, labels: Sequence[str], associations: Sequence[int] | None, frame_labels: Sequence[str] | None,
+                    epochs: np.ndarray | None = None) -> np.ndarray:
     """Which LSTM vertices of one label the robot went between without passing another label.
 
     Two vertices are linked when the TAM has a transition between them (either
     way) or when frames of one unbroken run of frames voted with their label
     were associated with both (frames associated with no vertex, or with a
     vertex of another label, do not break the run: the vote says where the
-    robot is).  Returns a symmetric boolean |V| x |V| matrix; only links
-    between vertices of the same label are used.
+    robot is).  With ``epochs`` (door lines crossed by each frame,
+    :func:`mapping.placedoors.door_epochs`) a door crossed ends the run.
+    Returns a symmetric boolean |V| x |V| matrix; only links between vertices
+    of the same label are used.
     """
     linked = (tam + tam.T) > 0
     if associations is None or frame_labels is None:
         return linked
-    last, run_label = -1, None
-    for v, lab in zip(associations, frame_labels):
-        if lab != run_label:
-            last, run_label = -1, lab
+    last, run_label, run_epoch = -1, None, None
+    for k, (v, lab) in enumerate(zip(associations, frame_labels)):
+        epoch = None if epochs is None else int(epochs[k])
+        if lab != run_label or epoch != run_epoch:
+            last, run_label, run_epoch = -1, lab, epoch
         if v >= 0 and labels[v] == lab:
             if last >= 0 and last != v:
                 linked[last, v] = linked[v, last] = True

@@ -87,6 +87,14 @@ class PlaceGraphParams:
             its own label (default False: only into a place of another label,
             so that two same-label rooms side by side are never merged by it;
             the MST cut alone decides between places of one label).
+        door_lines: the doors the world knows (paper 000's semantic map: each
+            door tag's wall line), as ((x0, y0), (x1, y1)) segments in metres,
+            map frame; default none (then ``door_split`` does nothing).
+        door_split: the ``door_split`` rule (:mod:`mapping.placedoors`): two
+            vertices the robot went between across a door line get no temporal
+            link, no absorption joins two places whose only transitions cross
+            a door line, and a place is split at every door line its MST
+            crosses -- a place never spans a tagged door.
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -109,6 +117,8 @@ class PlaceGraphParams:
     interpose: bool = True
     claim_where_covered: bool = True
     absorb_same_label: bool = False
+    door_lines: tuple = ()
+    door_split: bool = True
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -141,12 +151,28 @@ class PlaceGraphParams:
             raise PlaceError(f"place graph: interpose_min must be >= 0, got {self.interpose_min}")
         if self.claim_margin is not None and math.isnan(self.claim_margin):
             object.__setattr__(self, "claim_margin", None)
+        object.__setattr__(self, "door_lines", _door_segments(self.door_lines))
 
 
     @property
     def extras_on(self) -> tuple[str, ...]:
         """The names of the :data:`EXTRA_RULES` this setting keeps on (none when ``paper_only``)."""
         return tuple(rule for rule, values in EXTRA_RULES.items() if any(getattr(self, k) != v for k, v in values.items()))
+
+
+def _door_segments(lines) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
+    """``lines`` as a tuple of ((x0, y0), (x1, y1)) float pairs; PlaceError on anything else."""
+    out = []
+    for k, line in enumerate(lines or ()):
+        try:
+            (x0, y0), (x1, y1) = line
+            seg = ((float(x0), float(y0)), (float(x1), float(y1)))
+        except (TypeError, ValueError):
+            raise PlaceError(f"place graph: door line {k} must be ((x0, y0), (x1, y1)) in metres, got {line!r}") from None
+        if not all(math.isfinite(v) for pt in seg for v in pt):
+            raise PlaceError(f"place graph: door line {k} has a coordinate that is not a finite number: {seg}")
+        out.append(seg)
+    return tuple(out)
 
 
 DEFAULT_OFF: dict[str, dict[str, object]] = {
@@ -167,6 +193,7 @@ EXTRA_RULES: dict[str, dict[str, object]] = {
     "local_novelty": {"novelty_reach": math.inf},
     "gated_association": {"assoc_gate": False},
     "own_margin": {"claim_margin": None},
+    "door_split": {"door_split": False},
 }
 """The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
 
@@ -178,12 +205,13 @@ place crossed once in passing in under ``burst_travel`` metres joins its neighbo
 split; ``ted_floor``: T_ed never below ``min_split``; ``local_novelty``: criterion (1)
 looks only at vertices within ``novelty_reach``; ``gated_association``: see
 ``assoc_gate``; ``own_margin``: criterion (2) also needs the frame's own margin above
-``claim_margin``.  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+``claim_margin``; ``door_split``: no temporal link, absorption or place across a door line
+of ``door_lines`` (nothing without door lines).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
-``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``
-and ``own_margin`` (only where the LSTM has a vertex within T_delta) on; :data:`DEFAULT_OFF`
+``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``,
+``own_margin`` (only where the LSTM has a vertex within T_delta) and ``door_split`` on; :data:`DEFAULT_OFF`
 lists the two it leaves off."""
 
 

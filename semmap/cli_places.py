@@ -15,7 +15,9 @@ TM, LSTM, TAM and ANG, and writes into the world:
 and areas, or from ``--map`` and ``--rooms`` images, and renders its frames in memory;
 with ``--keep-frames`` they are also written as trajectories into TRAJECTORY and
 ``TRAJECTORY/train`` (otherwise nothing is written there).  ``--paper-only`` builds the
-ANG with paper 001's rules alone (``PlaceGraphParams(paper_only=True)``).  Each stage
+ANG with paper 001's rules alone (``PlaceGraphParams(paper_only=True)``).  When the
+world has a built map with door tags, their door lines (paper 000's semantic map) go to
+the ``door_split`` rule (places cut where the robot crossed a tagged door).  Each stage
 prints one line on stderr (a running frame count as well on a terminal).
 ``semmap places -w W route FROM TO`` prints the go-to plan.
 """
@@ -161,6 +163,15 @@ def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
     return floor_plan_from_rooms(sm.map.free, sm.rooms.labels, names, sm.map.resolution, sm.map.origin[:2], by_class)
 
 
+def _world_door_lines(world: Path) -> tuple:
+    """The door lines of the world's built map (``map.yaml`` + ``tags.yaml``), as segments; none when unbuilt."""
+    if not (world / "map.yaml").is_file() or not (world / "tags.yaml").is_file():
+        return ()
+    from semmap.cli_mapping import load_world_map
+
+    return tuple((d.p0, d.p1) for d in load_world_map(world).door_lines)
+
+
 class _Frames:
     """A run of frames: poses, labels (or None) and the frame of each index, from disk or rendered."""
 
@@ -241,8 +252,10 @@ def cmd_build(args: argparse.Namespace) -> int:
     kb = open_world(args)
     t_start = time.monotonic()
     try:
+        # The world's doors, unless the frames come from another plan (--map) or the paper alone is asked for.
+        doors = () if args.paper_only or (args.generate and args.map) else _world_door_lines(world)
         params = PlaceGraphParams(t_delta=args.t_delta, t_lstm=args.t_lstm, window=args.window, burst_travel=args.burst_travel,
-                                  paper_only=args.paper_only)
+                                  door_lines=doors, paper_only=args.paper_only)
         traj_path = Path(args.trajectory)
         plan, generated_train = None, None
         if args.generate:
@@ -264,7 +277,8 @@ def cmd_build(args: argparse.Namespace) -> int:
             rec = model.recognise(traj.frame(i))
             builder.add(traj.poses[i], rec.histogram, rec.margins)
         builder.flush()
-        _stage(f"recalling the ANG from {len(builder.vertices)} LSTM vertices" + (" (paper-only rules)" if args.paper_only else ""))
+        _stage(f"recalling the ANG from {len(builder.vertices)} LSTM vertices" + (" (paper-only rules)" if args.paper_only else "")
+               + (f" (door_split: places cut at the {len(doors)} door lines of the world's map)" if doors else ""))
         ang = builder.ang()
         if not ang.places:
             raise PlaceError(f"{traj_path}: no place found along the trajectory")

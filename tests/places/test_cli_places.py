@@ -166,3 +166,21 @@ def test_the_robot_drives_to_a_place_over_the_ang_and_says_so(office_world, tmp_
         assert turn.reply == "I am home." and turn.to_json().get("place_route") is None
     finally:
         kb.close()
+
+
+def test_build_gives_the_world_door_lines_to_door_split(office_world):
+    import dataclasses
+
+    import numpy as np
+
+    from mapping.placegraph import PlaceGraphBuilder
+    from semmap.cli_mapping import load_world_map
+
+    doors = [(d.p0, d.p1) for d in load_world_map(office_world).door_lines]
+    b = PlaceGraphBuilder.load(office_world / "places_graph.npz")
+    assert len(doors) == 5 and b.params.door_split
+    assert np.allclose(np.asarray(b.params.door_lines), np.asarray(doors))
+    # The places written are the ones the rule makes with those lines, not the ones made without.
+    with_doors = [p.vertices for p in b.ang().places]
+    b.params = dataclasses.replace(b.params, door_lines=())
+    assert with_doors != [p.vertices for p in b.ang().places]

@@ -1,0 +1,155 @@
+"""The ``door_split`` rule of the place graph: a place never spans a door the world knows.
+
+Paper 000's semantic map knows the doors (each door tag becomes a wall line across the
+doorway, :class:`mapping.rooms.DoorLine`); paper 001's frames do not tell two rooms of one
+label with a door between them from one room walked across.  Given the door lines as
+((x0, y0), (x1, y1)) segments (``PlaceGraphParams.door_lines``), :mod:`mapping.ang` uses
+these helpers so that
+
+* two vertices the robot went between across a door line get no temporal link
+  (:func:`door_epochs`, :func:`transitions_across`),
+* no absorption joins two places whose only transitions cross a door line (the TAM it
+  looks at has those transitions removed), and
+* every place is split where its MST crosses a door line (:func:`split_at_doors`).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from mapping.spanning import components, mst_edges
+
+__all__ = ["JAMB", "door_array", "crosses", "door_epochs", "transitions_across", "split_at_doors"]
+
+
+JAMB = 0.5
+"""Metres each door line is extended by at both ends: a door line spans the opening only, but
+the wall it sits in goes on, and two vertices joined by a segment passing just beyond its end
+(through the jamb) are still on two sides of the door."""
+
+
+def door_array(lines: Sequence, jamb: float = JAMB) -> np.ndarray:
+    """The door lines as an (m, 2, 2) float array, each ``jamb`` metres longer at both ends: line k runs from [k, 0] to [k, 1]."""
+    d = np.asarray(lines, float).reshape(-1, 2, 2).copy()
+    if len(d) and jamb > 0:
+        u = d[:, 1] - d[:, 0]
+        norm = np.hypot(u[:, 0], u[:, 1])[:, None]
+        u = np.divide(u, norm, out=np.zeros_like(u), where=norm > 0)
+        d[:, 0] -= jamb * u
+        d[:, 1] += jamb * u
+    return d
+
+
+def _side(pts: np.ndarray, doors: np.ndarray) -> np.ndarray:
+    """(k, m) bool: point k lies strictly left of door line m (a point on the line counts as right)."""
+    c, d = doors[None, :, 0, :], doors[None, :, 1, :]
+    p = pts[:, None, :]
+    return ((d[..., 0] - c[..., 0]) * (p[..., 1] - c[..., 1]) - (d[..., 1] - c[..., 1]) * (p[..., 0] - c[..., 0])) > 0
+
+
+def crosses(p: np.ndarray, q: np.ndarray, doors: np.ndarray) -> np.ndarray:
+    """(k,) bool: whether the segment from p[k] to q[k] crosses some door line.
+
+    It crosses line m when p and q lie on two sides of it (a point on the line
+    counts as its right side, so a step onto the line and one off it count once)
+    and the line's ends do not both lie strictly on one side of the segment.
+    """
+    p, q = np.asarray(p, float).reshape(-1, 2), np.asarray(q, float).reshape(-1, 2)
+    if not len(doors) or not len(p):
+        return np.zeros(len(p), bool)
+    apart = _side(p, doors) != _side(q, doors)
+    c, d = doors[:, 0, :], doors[:, 1, :]
+    u = (q - p)[:, None, :]
+
+    def orient(e):
+        return u[..., 0] * (e[None, :, 1] - p[:, None, 1]) - u[..., 1] * (e[None, :, 0] - p[:, None, 0])
+
+    oc, od = orient(c), orient(d)
+    return (apart & (oc * od <= 0)).any(axis=1)
+
+
+def door_epochs(frame_xy: np.ndarray, doors: np.ndarray) -> np.ndarray:
+    """(frames,) int: how many door lines the robot had crossed by each frame (0 at the first)."""
+    fxy = np.asarray(frame_xy, float).reshape(-1, 2)
+    steps = crosses(fxy[:-1], fxy[1:], doors).astype(np.int64)
+    return np.concatenate([[0], np.cumsum(steps)]) if len(fxy) else np.zeros(0, np.int64)
+
+
+def transitions_across(n: int, associations: Sequence[int], epochs: np.ndarray) -> np.ndarray:
+    """(n, n) symmetric bool: vertex pairs the robot went between only ever across a door line.
+
+    Each frame associated with a vertex makes a transition from the vertex of the
+    last frame that had one (as the TAM counts them); it crosses a door when a
+    door line was crossed between those two frames.  A pair is returned when it
+    has transitions and every one of them crossed a door.
+    """
+    seen = np.zeros((n, n), bool)
+    clean = np.zeros((n, n), bool)
+    last, last_k = -1, -1
+    for k, v in enumerate(associations):
+        if v < 0:
+            continue
+        if last >= 0 and last != v:
+            seen[last, v] = True
+            if epochs[k] == epochs[last_k]:
+                clean[last, v] = True
+        last, last_k = v, k
+    seen, clean = seen | seen.T, clean | clean.T
+    return seen & ~clean
+
+
+DOORWAY = 0.5
+"""Metres: a piece of a split place all of whose vertices lie this near a door line was made
+in the doorway itself (a vertex falls on either side of the line by chance): it goes back to
+the largest other piece of its place rather than make a place of its own."""
+
+
+def _near_door(pts: np.ndarray, doors: np.ndarray, reach: float) -> np.ndarray:
+    """(k,) bool: point k lies within ``reach`` of some door line (the lines as given)."""
+    c, d = doors[None, :, 0, :], doors[None, :, 1, :]
+    u = d - c
+    t = np.clip(((pts[:, None, :] - c) * u).sum(-1) / np.maximum((u * u).sum(-1), 1e-12), 0.0, 1.0)
+    gap = pts[:, None, :] - (c + t[..., None] * u)
+    return (np.hypot(gap[..., 0], gap[..., 1]) <= reach).any(axis=1)
+
+
+def split_at_doors(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np.ndarray,
+                   joined: np.ndarray | None = None, doorway: float = DOORWAY) -> list[tuple[str, list[int]]]:
+    """Split every place where its MST crosses a door line.
+
+    A place's vertices stay together along the edges of its MST that cross no
+    door line, and along ``joined`` pairs ((n, n) bool: vertices the robot went
+    between without crossing one) whose segment crosses none either; the
+    components of those edges are the places, except that a piece lying
+    wholly within ``doorway`` metres of a door line (a vertex made in the
+    doorway) rejoins the largest piece of its place that is not one.
+    Parts are (label, vertices ascending); the order is kept, each split place's
+    pieces in order of their first vertex.
+    """
+    out: list[tuple[str, list[int]]] = []
+    for lab, p in parts:
+        ii = np.asarray(p, np.int64)
+        if len(ii) < 2:
+            out.append((lab, list(p)))
+            continue
+        a, b, _ = mst_edges(xy[ii])
+        keep = ~crosses(xy[ii[a]], xy[ii[b]], doors)
+        ea, eb = a[keep], b[keep]
+        if joined is not None:
+            ja, jb = np.nonzero(np.triu(joined[np.ix_(ii, ii)], 1))
+            free = ~crosses(xy[ii[ja]], xy[ii[jb]], doors)
+            ja, jb = ja[free], jb[free]
+            ea, eb = np.concatenate([ea, ja]), np.concatenate([eb, jb])
+        pieces = sorted(sorted(int(ii[c]) for c in comp) for comp in components(len(ii), ea, eb))
+        if len(pieces) > 1 and doorway > 0:
+            in_door = [bool(_near_door(xy[piece], doors, doorway).all()) for piece in pieces]
+            rooms = [k for k, d in enumerate(in_door) if not d]
+            if rooms:
+                host = max(rooms, key=lambda k: len(pieces[k]))
+                for k in (k for k, d in enumerate(in_door) if d):
+                    pieces[host] += pieces[k]
+                pieces = sorted(sorted(pieces[k]) for k in rooms)
+        out.extend((lab, piece) for piece in pieces)
+    return out
