@@ -41,7 +41,8 @@ it finds the longest label in the text, answers "where" with ``located_in/2``, "
 many" by counting labels, "is there" by a label's existence, "colour" with
 ``property/3``, and anything else with "I don't know".
 
-Latency: parse + query + sentence, in process, for each question (statements
+Latency: text to reply through the dialogue (the grammars, the question fallback,
+grounding, the query, the sentence), in process, for each question (statements
 excluded: they write to disk), the best of 3 runs each, median and p90 over the questions; the "how far" and "way" questions also
 plan a metric route (A*), reported apart.  Timings are noisy on a shared machine.
 
@@ -226,19 +227,18 @@ def run(errors: bool = False) -> dict:
 
 
 def _latency(text: str, kb: Any, routes: Any, parse: Any, about_the_map: Any, answer: Any) -> float:
-    """Milliseconds to parse ``text``, query the KB and say the answer: the best of 3 runs
-    (the machine is shared: the least disturbed run is the one that measures the code)."""
-    from kb.errors import SemmapError
+    """Milliseconds from the text to the reply: the dialogue's whole path (the grammars,
+    the question fallback when they take nothing, grounding, the KB query, the sentence),
+    the best of 3 runs (the machine is shared: the least disturbed run is the one that
+    measures the code).  ``parse``, ``about_the_map`` and ``answer`` are kept for callers
+    of the old signature."""
+    from semmap.dialogue import Dialogue
     best = float("inf")
     for _ in range(3):
+        dialogue = Dialogue(kb)  # a fresh one: nothing pending, nothing mentioned
+        dialogue.routes = routes
         t0 = time.perf_counter()
-        try:
-            frames = parse(text)
-        except SemmapError:
-            frames = []  # no parse: the reply is "I did not understand", its time is the parse's
-        for f in frames:
-            if about_the_map(f):
-                answer(kb, f, routes=routes)
+        dialogue.handle(text)
         best = min(best, (time.perf_counter() - t0) * 1000)
     return best
 
@@ -264,7 +264,7 @@ def main() -> None:
         if s["kinds"]:
             print("          " + "  ".join(f"{k} {v}" for k, v in s["kinds"].items()))
     lat = r["latency_ms"]
-    print(f"question answered (parse + query + sentence): median {lat['median']} ms, p90 {lat['p90']} ms; "
+    print(f"question answered (text to reply, the whole dialogue): median {lat['median']} ms, p90 {lat['p90']} ms; "
           f"with a metric route (how far, the way): median {lat['route_median']} ms")
     print(f"questions left the world untouched: {r['questions_leave_world_untouched']}")
     print(json.dumps(r, sort_keys=True))
