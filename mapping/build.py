@@ -43,7 +43,7 @@ from mapping.topology import DoorSides, _area_near, build_topology, dynamic_node
 if TYPE_CHECKING:  # pragma: no cover
     from mapping.report import BuildReport
 
-__all__ = ["SemanticMap", "Update", "build_world_map", "add_object", "add_area",
+__all__ = ["SemanticMap", "Update", "build_world_map", "door_lines_of", "add_object", "add_area",
            "terminal_progress", "Progress"]
 
 Progress = Callable[[str, float], None]
@@ -172,6 +172,11 @@ def _approach(obj: ObjectTag, m: OccupancyMap, rooms: RoomMap, nav: np.ndarray,
     return _round_pose(approach_pose(obj, m, nav, radius, accept))
 
 
+def door_lines_of(tags: Tags) -> tuple[DoorLine, ...]:
+    """The wall line across each door tag (what closes a room off at its door)."""
+    return tuple(DoorLine.from_pose(o.name, o.x, o.y, o.theta, o.size[0]) for o in tags.objects if o.is_door)
+
+
 def build_world_map(m: OccupancyMap, tags: Tags, *, robot_radius: float = DEFAULT_ROBOT_RADIUS,
                     progress: Progress | None = None, grid: Grid | None = None,
                     min_cell: float = 0.5) -> SemanticMap:
@@ -207,7 +212,7 @@ def build_world_map(m: OccupancyMap, tags: Tags, *, robot_radius: float = DEFAUL
         grid = extract_grid(m, min_cell=min_cell)
     lap("grid", 0.3)
     doors = [o for o in tags.objects if o.is_door]
-    lines = tuple(DoorLine.from_pose(o.name, o.x, o.y, o.theta, o.size[0]) for o in doors)
+    lines = door_lines_of(tags)
     rooms = build_room_map(m, [(a.name, a.x, a.y) for a in tags.areas], lines,
                            progress=lambda s, f: report(f"rooms: {s}", 0.3 + 0.3 * f))
     lap("rooms", 0.6)

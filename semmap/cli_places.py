@@ -164,12 +164,14 @@ def _plan(args: argparse.Namespace, world: Path, kb=None) -> FloorPlan:
 
 
 def _world_door_lines(world: Path) -> tuple:
-    """The door lines of the world's built map (``map.yaml`` + ``tags.yaml``), as segments; none when unbuilt."""
+    """The door lines of the world's built map (its door tags in ``tags.yaml``), as segments;
+    none when unbuilt.  Only the tags are read: the lines need no rebuild of the map."""
     if not (world / "map.yaml").is_file() or not (world / "tags.yaml").is_file():
         return ()
-    from semmap.cli_mapping import load_world_map
+    from mapping.build import door_lines_of
+    from mapping.tags import load_tags
 
-    return tuple((d.p0, d.p1) for d in load_world_map(world).door_lines)
+    return tuple((d.p0, d.p1) for d in door_lines_of(load_tags(world / "tags.yaml")))
 
 
 class _Frames:
