@@ -587,18 +587,21 @@ def _yes_no(kb: Any, frame: Frame, routes: Router | None = None) -> Answer:
     every = "both" if len(symbols) == 2 else f"all {len(symbols)}"
     if all(a.reply.startswith("Yes") for a in answers):
         return Answer(frame, f"Yes, {every} {phrase} are {said}.", answers[0].goal)
-    if not any(re.match(r"^(?:Yes|No), ", a.reply) for a in answers):
-        return Answer(frame, f"I don't know whether the {phrase} are {said}: the map says nothing about it.",
-                      answers[0].goal)
     groups: dict[str, list[str]] = {}  # what is said of a thing -> the things it is said of
+    known: dict[str, bool] = {}  # ... and whether the map knew it (a yes or a no)
     for s, a in zip(symbols, answers):
         m = re.match(rf"^(?:Yes|No), {re.escape(_the(kb, s))} is (.+?)\.?$", a.reply)
-        groups.setdefault(m.group(1) if m else a.reply.rstrip("."), []).append(s)
+        value = m.group(1) if m else a.reply.rstrip(".")
+        groups.setdefault(value, []).append(s)
+        known.setdefault(value, a.reply.startswith(("Yes, ", "No, ")))
+    if not any(known.values()):
+        return Answer(frame, f"I don't know whether the {phrase} are {said}: the map says nothing about it.",
+                      answers[0].goal)
     lead = "No" if all(a.reply.startswith("No") for a in answers) else "Not all of them"
-    if len(groups) == 1 and lead == "No" and re.match(r"^(?:Yes|No), ", answers[0].reply):
+    if len(groups) == 1 and lead == "No" and known[next(iter(groups))]:
         return Answer(frame, f"No, {every} {phrase} are {next(iter(groups))}.", answers[0].goal)
-    parts = [f"{_listing([_the(kb, s) for s in ss])} {'is' if len(ss) == 1 else 'are'} {v}"
-             if re.match(r"^(?:Yes|No), ", answers[symbols.index(ss[0])].reply) else v for v, ss in groups.items()]
+    parts = [f"{_listing([_the(kb, s) for s in ss])} {'is' if len(ss) == 1 else 'are'} {v}" if known[v] else v
+             for v, ss in groups.items()]
     return Answer(frame, f"{lead}: " + "; ".join(parts) + ".", answers[0].goal)
 
 
