@@ -279,12 +279,20 @@ def _camel(phrase: str) -> str:
 def _labelled(kb: Any, phrase: str) -> list[str]:
     """Symbols whose label is one of the phrase's spellings (any case); a label the world
     gives ("the loo" for the bathroom) wins over an everyday synonym ("loo" -> toilet)."""
-    return _labelled_as(kb, phrase, synonyms=False) or _labelled_as(kb, phrase, synonyms=True)
+    own = _variants(phrase, synonyms=False)
+    found = _labelled_as(kb, own, own)
+    if found:
+        return found
+    every = _variants(phrase, synonyms=True)
+    extra = [v for v in every if v not in own]  # the own spellings were looked up already
+    return _labelled_as(kb, extra, every) if extra else []
 
 
-def _labelled_as(kb: Any, phrase: str, synonyms: bool) -> list[str]:
+def _labelled_as(kb: Any, variants: list[str], target: list[str]) -> list[str]:
+    """The symbols labelled one of ``variants`` (or named by one), else those whose label,
+    normalised, is one of ``target``."""
     found: list[str] = []
-    for v in _variants(phrase, synonyms):
+    for v in variants:
         for answer in kb.query(term("label", Var("S"), v)):
             if isinstance(answer["S"], str) and answer["S"] not in found:
                 found.append(answer["S"])
@@ -295,9 +303,9 @@ def _labelled_as(kb: Any, phrase: str, synonyms: bool) -> list[str]:
             found.append(sym)
     if not found:
         # labels in another case ("PhD room"): compare normalised
-        target = set(_variants(phrase, synonyms))
+        wanted = set(target)
         for answer in _all_labels(kb):
-            if normalise_phrase(answer[1]) in target and answer[0] not in found:
+            if normalise_phrase(answer[1]) in wanted and answer[0] not in found:
                 found.append(answer[0])
     return found
 
