@@ -50,6 +50,8 @@ __all__ = [
     "instances",
     "name_of",
     "domain_hint",
+    "leads_the_speaker",
+    "says_nothing",
     "normalise_phrase",
     "class_phrase",
     "symbol_phrase",
@@ -510,6 +512,9 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
     """One element -> a Referent, or the Grounding that asks about it."""
     phrase = frame.get(element) or ""
     words = normalise_phrase(phrase)
+    if says_nothing(phrase):
+        # "go to" and nothing after it: ask for the place rather than for "to"
+        return Grounding(frame, action, question=_ASK_EMPTY.get(element, "Which one?"), element=element)
     if words in {"here", "there", "over here", "over there"}:
         return Grounding(frame, action, question=f"Where is {words}? Tell me the place's name.",
                          element=element)
@@ -557,9 +562,37 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
     return Grounding(frame, action, question=question, element=element)
 
 
+_BARE_PREPOSITIONS = {"to", "into", "in", "towards", "toward", "at", "the", "a", "an", "up", "over", "onto", "inside"}
+_ASK_EMPTY = {"GOAL": "Where should I go? Tell me the place's name.", "SOUGHT_ENTITY": "What should I look for?",
+              "GROUND": "What should I check?"}
+_SPEAKER = {"me", "us", "myself", "ourselves"}
+# FrameNet's Cotheme: with these the robot goes ahead and the person comes along ("guide me to the lab");
+# with "follow", "come with", "chase" the person leads
+_LEADING = {"lead", "guide", "escort", "walk", "show", "usher", "accompany", "take"}
+
+
+def says_nothing(phrase: str | None) -> bool:
+    """Whether an element's words name nothing: empty, or only prepositions and articles ("to the")."""
+    return set(normalise_phrase(phrase or "").split() or [""]) <= _BARE_PREPOSITIONS | {""}
+
+
+def leads_the_speaker(frame: Frame) -> bool:
+    """Whether ``frame`` asks the robot to go somewhere with the speaker coming along: "take me to
+    the lab" (BRINGING whose THEME is the speaker), "guide me to the lab" (COTHEME of a leading verb);
+    both need a GOAL.  Such a frame is carried out as going to the GOAL."""
+    if frame.get("GOAL") is None:
+        return False
+    if frame.name is FrameName.BRINGING:
+        return normalise_phrase(frame.get("THEME") or "") in _SPEAKER
+    verb = (frame.lexical_unit or "").lower().split()
+    return frame.name is FrameName.COTHEME and bool(verb) and verb[0] in _LEADING
+
+
 def ground(kb: Any, frame: Frame) -> Grounding:
     """Ground one frame in the world KB (see the module doc)."""
     action = _ACTIONS.get(frame.name, Action.UNSUPPORTED)
+    if leads_the_speaker(frame):
+        action = Action.GO_TO
     if action is Action.GO_TO:
         if frame.get("GOAL") is None:
             return Grounding(frame, Action.MOVE)

@@ -35,7 +35,8 @@ from grammars.fallback import describe
 from grammars.frames import ROBOT_FRAMES, Frame, FrameName, ParseError
 from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
-from kb.grounding import Action, Grounding, Referent, ground, ground_phrase, normalise_phrase
+from kb.grounding import (Action, Grounding, Referent, ground, ground_phrase, leads_the_speaker, normalise_phrase,
+                          says_nothing)
 from kb.terms import Compound
 from semmap.mentions import Mentions
 from semmap.question_fallback import Guess, guess, understood
@@ -194,6 +195,9 @@ class Dialogue:
             guessed = guess(self.kb, text)  # an answer with nothing asked: perhaps a question ("in the kitchen, anything?")
             if guessed is not None:
                 return self._guessed_question(text, guessed)
+        if len(frames) == 1 and frames[0].proposed and frames[0].elements and \
+                all(says_nothing(span) for _, span in frames[0].elements):
+            return self._run(text, [_confirmed(frames[0])])  # "go to": asks where, nothing to confirm
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
         return with_unknown(self._run(text, self.mentions.resolve(frames)), frames)
@@ -306,7 +310,8 @@ class Dialogue:
         ex = self.executor
         if a is Action.GO_TO:
             r = g.referents[0]
-            return ex.go_to(self._the(r), r.pose)
+            lead = "Come with me. " if leads_the_speaker(g.frame) else ""  # "take me to the lab"
+            return lead + ex.go_to(self._the(r), r.pose)
         if a is Action.MOVE:
             if g.frame.get("MANNER") and not g.frame.get("DIRECTION"):
                 return f"All right: I will go on {g.frame.get('MANNER')}."  # "do it slowly"

@@ -40,7 +40,7 @@ from grammars.frames import Frame, FrameName, ParseError
 from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
 from kb.grounding import Action as GAction
-from kb.grounding import ground, ground_phrase, normalise_phrase, symbol_phrase
+from kb.grounding import ground, ground_phrase, leads_the_speaker, normalise_phrase, says_nothing, symbol_phrase
 from kb.terms import Compound, Var, term
 from mapping.build import SemanticMap, add_object, build_world_map
 from mapping.occupancy import MapError
@@ -741,9 +741,10 @@ class RobotSession:
         for one the dialogue handles."""
         if f.name is FrameName.CATEGORIZATION:
             return self._categorize(text, f)
-        if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING):
+        if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING) or leads_the_speaker(f):
             g = ground(self.kb, f)
-            if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT):
+            if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT) \
+                    and not says_nothing(f.get(g.element or "GOAL")):
                 return self._ask_help(text, f, g)
             if g.grounded and g.action is GAction.INSPECT:
                 r = g.referents[0]

@@ -148,3 +148,10 @@ def test_word_salad_raises_nothing_but_parse_error(words):
         parse(" ".join(words), Context.MOTION)
     except ParseError:
         pass
+
+
+@pytest.mark.parametrize("text, lu", [("guide me to the lab", "guide"), ("lead us to the meeting room", "lead"),
+                                      ("show me to the exit", "show"), ("escort me to the lab", "escort")])
+def test_leading_verbs_are_cotheme_with_the_person_and_the_goal(text, lu):
+    (f,) = parse(text)
+    assert (f.name.value, f.lexical_unit, f.get("COTHEME"), f.get("GOAL") is not None) == ("COTHEME", lu, text.split()[1], True)

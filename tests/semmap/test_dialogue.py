@@ -197,3 +197,16 @@ def test_parse_cli_lists_the_commands_no_frame_has(tmp_path):
     assert json.loads(out.stdout) == {"frames": [{"frame": "MOTION", "lexical_unit": "go",
                                                   "elements": {"GOAL": "to the hall"}}],
                                       "unknown": ["water the plant"]}
+
+
+def test_bringing_the_speaker_is_going_there_and_bringing_a_thing_is_refused(kb):
+    d = Dialogue(kb)
+    assert d.handle("take me to the phd room").reply == "Come with me. Going to the phd room at (3.20, 4.10)."
+    assert d.handle("lead us to the lab").action == "GO_TO"
+    assert d.handle("take the printer to the lab").reply.startswith("I cannot bring things")
+
+
+def test_go_to_with_nothing_after_it_asks_where(kb):
+    d = Dialogue(kb)
+    assert d.handle("go to the").reply == "Where should I go? Tell me the place's name."
+    assert d.handle("the phd room").reply.startswith("Going to the phd room")

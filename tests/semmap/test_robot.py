@@ -235,3 +235,20 @@ def test_a_changed_plan_changes_the_behaviour_without_code(office):
     assert s.handle("follow me").reply == "I cannot do that now (FollowMe in Wait)."
     assert s.sim.person is None
     kb.close()
+
+
+def test_take_me_guide_me_drive_there_and_come_with_me_follows(office):
+    replies, s = _talk(office, ["take me to the meeting room please", "guide me to the lab", "come with me to the phd room"])
+    at_lab = s.sm.area_of(s.sim.x, s.sim.y)
+    s.kb.close()
+    assert replies[1].startswith("Come with me. I am in the meeting room")
+    assert replies[2].startswith("Come with me. I am in the lab") and at_lab == "laboratory"
+    assert replies[3] == "I am following you."  # the person leads: the robot follows, it does not drive ahead
+
+
+def test_a_goal_with_no_place_asks_where_and_takes_the_answer(office):
+    replies, s = _talk(office, ["go to", "the lab"])
+    at = s.sm.area_of(s.sim.x, s.sim.y)
+    s.kb.close()
+    assert replies[1] == "Where should I go? Tell me the place's name."
+    assert replies[2].startswith("I am in the lab") and at == "laboratory"
