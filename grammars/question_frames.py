@@ -24,10 +24,13 @@ from lark import Tree, v_args
 from grammars.frames import Frame, FrameBuilder, FrameName, _Element, _flatten, fact_frame
 from grammars.vocabulary import PERSON_WORDS, ROOM_WORDS, attribute_of
 
-__all__ = ["QuestionFrames"]
+__all__ = ["PLACE_WORD", "QuestionFrames"]
 
 #: "and" between the two places of "the distance between the lab and the bathroom"
 _BETWEEN = re.compile(r"\s+and\s+", re.IGNORECASE)
+#: the first spatial preposition of a noun phrase (common.lark's _loc_pp): where its place starts
+PLACE_WORD = re.compile(r"\b(?:in front of|on top of|next to|close to|closer to|nearest to|in|on|at|near|inside|"
+                         r"behind|under|beside|between|above|below|beneath|by|outside|opposite)\b", re.IGNORECASE)
 #: prepositions after which a place is a neighbour: "which rooms are next to the corridor"
 _NEIGHBOUR = ("next to", "adjacent to", "beside", "near", "close to", "off", "by")
 
@@ -194,6 +197,22 @@ class QuestionFrames(FrameBuilder):
         base = Frame(FrameName.STATE_OF_ENTITY, tuple((n, s) for n, s in pairs if s),
                      "or" if either else self._lu(meta, els).lower(), self.text)
         return [fact_frame(base, question=True)]
+
+    @v_args(meta=True)
+    def located_q(self, meta: Any, children: list) -> list[Frame]:
+        """"is the kettle in the kitchen?": BEING_LOCATED with the THEME and the LOCATION it is
+        asked about (lexical unit "is"); "are you in the corridor?" asks about the robot.  The
+        noun phrase's first place word starts the LOCATION; with none, it is "where is X?"."""
+        els = self._elements(children)
+        phrase = self._one(els, "ENTITY")
+        said = self.span(meta.start_pos, els[0].start if els else meta.end_pos).lower().split()
+        if said[1:] and said[1] in ("i", "we"):
+            phrase = f"{said[1]} {phrase}"  # "am i in the kitchen": the speaker, asked about the robot's place
+        m = PLACE_WORD.search(phrase)
+        if m is None or not phrase[:m.start()].strip():
+            return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", phrase)], "where")
+        return self._q(FrameName.BEING_LOCATED, [("THEME", phrase[:m.start()].strip()),
+                                                 ("LOCATION", phrase[m.start():].strip())], said[0])
 
     @v_args(meta=True)
     def isa_q(self, meta: Any, children: list) -> list[Frame]:

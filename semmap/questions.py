@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from grammars.frames import Frame, FrameName
+from grammars.question_frames import PLACE_WORD
 from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES, attribute_of
 from kb.errors import SemmapError
 from kb.grounding import (Action, Grounding, Referent, class_of_phrase, class_phrase, domain_hint,
@@ -399,12 +400,14 @@ def _near(kb: Any, symbol: str) -> tuple[Compound, list[str]]:
     return goal, [s for _, s in sorted(out)]
 
 
+_NEAR_WORDS = ("near", "next to", "beside", "close to", "close by", "by", "around", "round", "in front of", "behind")
+
+
 def _being_located(kb: Any, frame: Frame) -> Answer:
     """what is in / near X (THEME a wh-phrase, maybe naming a class: "which desks")."""
     loc = frame.get("LOCATION") or ""
     low = loc.lower().strip()
-    near = low.startswith(("near", "next to", "beside", "close to", "close by", "by", "around", "round", "in front of",
-                           "behind"))
+    near = low.startswith(_NEAR_WORDS)
     around = re.match(r"(?:close\s+by|nearby|around|round)\s+", loc, re.IGNORECASE)
     if around:
         # "what's around the sofa": near it
@@ -434,6 +437,66 @@ def _being_located(kb: Any, frame: Frame) -> Answer:
         what = _plural(class_phrase(cls)) if cls else "nothing"
         return Answer(frame, f"I know of {'no ' + what if cls else 'nothing'} {where}.", goal)
     return Answer(frame, f"{_cap(where)} there {'is' if len(found) == 1 else 'are'} {_objects_group(kb, found)}.", goal)
+
+
+def _as_located(kb: Any, frame: Frame) -> Frame | None:
+    """"is the sofa in the living room?" read as STATE_OF_ENTITY (ENTITY "the sofa in the living",
+    STATE "room": a last word the grammar cannot tell from a state) -> the BEING_LOCATED question
+    it is, when the state is no state word and the place with it names one thing of the world."""
+    entity, state = frame.get("ENTITY") or "", frame.get("STATE") or ""
+    m = PLACE_WORD.search(entity)
+    if not state or state.lower() in STATES or state.lower() in COLOURS or m is None or not entity[:m.start()].strip():
+        return None
+    place = f"{entity[m.start():].strip()} {state}"
+    if len(ground_phrase(kb, place).symbols) != 1:
+        return None
+    return Frame(FrameName.BEING_LOCATED, (("THEME", entity[:m.start()].strip()), ("LOCATION", place)),
+                 frame.lexical_unit, frame.text, question=True)
+
+
+def _is_it_there(kb: Any, frame: Frame) -> Answer:
+    """"is the kettle in the kitchen?", "are the stools near the counter?", "are you in the corridor?":
+    yes or no, with where the thing (or the robot) is when the answer is no."""
+    theme = frame.get("THEME") or ""
+    words = normalise_phrase(theme)
+    loc = frame.get("LOCATION") or ""
+    near = loc.lower().startswith(_NEAR_WORDS)
+    place = _symbol(kb, frame, "LOCATION")
+    if words in _SPEAKER:
+        return _locating(kb, replace(frame, elements=(("SOUGHT_ENTITY", words),)), None)  # as "where am I?"
+    if words in _ROBOT:
+        me = _robot_where(kb, frame)
+        xy = _robot_pose(kb)
+        if xy is None or near or not _is_area(kb, place):
+            return me
+        if _area_at(kb, *xy) == place:
+            return Answer(frame, f"Yes, I am in {_the(kb, place)}.", me.goal)
+        return Answer(frame, f"No, {me.reply[:1].lower()}{me.reply[1:]}", me.goal)
+    things = _symbols(kb, frame, "THEME")
+    if near or not _is_area(kb, place):
+        goal, found = _near(kb, place)
+        where = f"near {_the(kb, place)}"
+        inside = [t for t in things if t in found]
+    else:
+        goal = term("located_in", things[0] if len(things) == 1 else Var("X"), place)
+        inside = [t for t in things if kb.ask(term("located_in", t, place))]
+        where = f"in {_the(kb, place)}"
+    if len(things) == 1:
+        t = things[0]
+        if inside:
+            return Answer(frame, f"Yes, {_the(kb, t)} is {where}.", goal)
+        if near:
+            return Answer(frame, f"No, {_the(kb, t)} is not within {NEAR_METRES:g} m of {_the(kb, place)}.", goal)
+        area = _area_of(kb, t)
+        elsewhere = f": it is in {_the(kb, area)}" if area and area != place else ""
+        return Answer(frame, f"No, {_the(kb, t)} is not {where}{elsewhere}.", goal)
+    name = normalise_phrase(theme)
+    if len(inside) == len(things):
+        return Answer(frame, f"Yes, {'both' if len(things) == 2 else 'all'} {name} are {where}.", goal)
+    if not inside:
+        return Answer(frame, f"No, none of the {name} is {where}.", goal)
+    return Answer(frame, f"{_cap(_NUMBERS[len(inside)] if len(inside) < len(_NUMBERS) else str(len(inside)))} of the {len(things)} {name} "
+                         f"{'is' if len(inside) == 1 else 'are'} {where}.", goal)
 
 
 def _count_goal(cls: str, area: str | None) -> Compound:
@@ -969,11 +1032,12 @@ def _answer(kb: Any, frame: Frame, routes: Router | None) -> Answer:
 
 _ANSWERS: dict[FrameName, Callable[[Any, Frame, Router | None], Answer]] = {
     FrameName.LOCATING: _locating,
-    FrameName.BEING_LOCATED: lambda kb, f, r: _being_located(kb, f),
+    FrameName.BEING_LOCATED: lambda kb, f, r: _is_it_there(kb, f) if f.lexical_unit in ("is", "are", "am")
+    else _being_located(kb, f),
     FrameName.EXISTENCE: lambda kb, f, r: _existence(kb, f),
     FrameName.QUANTITY: lambda kb, f, r: _quantity(kb, f),
     FrameName.STATE_OF_ENTITY: lambda kb, f, r: _either(_yes_no(kb, f, r)) if f.lexical_unit == "or"
-    else _yes_no(kb, f, r),
+    else _is_it_there(kb, _as_located(kb, f)) if _as_located(kb, f) else _yes_no(kb, f, r),
     FrameName.COLOR: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("COLOR")) else _yes_no(kb, f),
     FrameName.SUBSTANCE: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("SUBSTANCE")) else _yes_no(kb, f),
     FrameName.DIMENSION: lambda kb, f, r: _dimension(kb, f),

@@ -263,3 +263,25 @@ def test_a_question_while_the_robot_waits_for_yes_keeps_its_question(office):
         assert s.handle("where is the sofa?").reply == "The sofa is in the corridor."
         assert s.run.in_state(State.CONFIRM)
         assert s.handle("yes").action == "CONFIRM"  # the yes still answers "Is this the printer?"
+
+
+@pytest.mark.parametrize("text, reply", [
+    ("is the kettle in the kitchen?", "Yes, the kettle is in the kitchen."),
+    ("is the sofa in the kitchen?", "No, the sofa is not in the kitchen: it is in the living room."),
+    # the last word is a place's, not a state ("room"): read as where the sofa is
+    ("is the sofa in the living room?", "Yes, the sofa is in the living room."),
+    ("are the stools in the kitchen?", "Yes, both stools are in the kitchen."),
+    ("are the stools in the living room?", "No, none of the stools is in the living room."),
+    ("is the tv in the living room on", "No, the television is off."),  # a state word stays a state
+])
+def test_a_yes_no_where_question_is_answered_from_located_in(sessions, text, reply):
+    assert sessions["home"].handle(text).reply == reply
+
+
+def test_are_you_in_a_room_answers_from_the_robot_pose(sessions):
+    s = sessions["home"]
+    here = s.handle("where are you?").reply  # "I am in the living room, at (...)."
+    room = here.split(" in ", 1)[1].split(",")[0]
+    other = "the kitchen" if room != "the kitchen" else "the living room"
+    assert s.handle(f"are you in {room}?").reply == f"Yes, I am in {room}."
+    assert s.handle(f"are you in {other}?").reply == f"No, {here[:1].lower()}{here[1:]}"
