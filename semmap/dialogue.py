@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
@@ -124,6 +125,30 @@ _UNSUPPORTED = {
 }
 
 
+CAN_DO = ("I can go to a place ('go to the kitchen'), take you there ('take me to the kitchen'), follow you "
+          "('follow me') and learn a new thing you point at, find or check things, and answer questions such as "
+          "'where is the printer?', 'is the kettle in the kitchen?' or 'how many chairs are there?'.")
+_SOCIAL = [
+    (re.compile(r"(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening)|greetings)(?: there)?"), "Hello! Tell me where to go or ask me about the map ('help': what I can do)."),
+    (re.compile(r"(?:thanks?(?: you)?(?: (?:very|so) much)?|thank u|thx|cheers|great|perfect|well done|good job|"
+                r"nice(?: one)?)"), "You're welcome."),
+    (re.compile(r"(?:help|help me|(?:what|which things) (?:can|do) you do|what are you able to do|what can i (?:say|ask)|"
+                r"how do (?:you|i) (?:use you|work)|what do you understand)"), "{can}"),
+    (re.compile(r"(?:bye|goodbye|good bye|see you(?: later)?|good night)"), "Goodbye!"),
+]
+
+
+def social_reply(text: str) -> str | None:
+    """The reply to a greeting, a thank-you, a goodbye or a request for help said on its own
+    ("hello robot", "thanks!", "what can you do?"), or None for anything else."""
+    words = re.sub(r"[^\w' ]+", " ", text.lower())
+    words = " ".join(w for w in words.split() if w not in ("robot", "please", "oh", "ok", "okay", "so"))
+    for pattern, reply in _SOCIAL:
+        if pattern.fullmatch(words):
+            return reply.format(can=CAN_DO)
+    return None
+
+
 def with_unknown(turn: Turn, frames: list[Frame]) -> Turn:
     """``turn`` whose reply also says which commands had a verb no frame has ("... and clean the mirror")."""
     unknown = getattr(frames, "unknown", ())
@@ -181,6 +206,9 @@ class Dialogue:
         try:
             frames = self.parser.parse(text, Context.MOTION)
         except ParseError as exc:
+            social = social_reply(text)
+            if social is not None:
+                return Turn(text, action="NONE", reply=social)
             guessed = guess(self.kb, text)  # a question no grammar takes (semmap.question_fallback)
             if guessed is not None and guessed.first:
                 return self._guessed_question(text, guessed)

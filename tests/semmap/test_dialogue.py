@@ -210,3 +210,15 @@ def test_go_to_with_nothing_after_it_asks_where(kb):
     d = Dialogue(kb)
     assert d.handle("go to the").reply == "Where should I go? Tell me the place's name."
     assert d.handle("the phd room").reply.startswith("Going to the phd room")
+
+
+@pytest.mark.parametrize("text, start", [("hello robot", "Hello!"), ("Thanks!", "You're welcome."),
+                                         ("what can you do?", "I can go to a place"), ("help", "I can go to a place"),
+                                         ("bye", "Goodbye!")])
+def test_greetings_thanks_and_help_get_a_reply_not_i_did_not_understand(kb, text, start):
+    turn = Dialogue(kb).handle(text)
+    assert turn.reply.startswith(start) and turn.action == "NONE"
+
+
+def test_a_greeting_before_a_command_does_not_hide_the_command(kb):
+    assert Dialogue(kb).handle("hello, go to the phd room").action == "GO_TO"
