@@ -49,6 +49,7 @@ from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
 from semmap.mentions import Mentions
+from semmap.nearby import come_here, is_come_here, is_short_move, move
 from semmap.questions import about_the_map
 from semmap.placego import drive_over_places, with_place_route
 from semmap.pnpexec import SAYS, after_action, look_for_person, person_lost, preempted, schedule
@@ -741,6 +742,10 @@ class RobotSession:
         for one the dialogue handles."""
         if f.name is FrameName.CATEGORIZATION:
             return self._categorize(text, f)
+        if is_come_here(f):
+            return Turn(text, (f,), (), "GO_TO", come_here(self))
+        if is_short_move(f):
+            return Turn(text, (f,), (), "MOVE", move(self, f))  # "move forward two metres": driven, not just said
         if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING) or leads_the_speaker(f):
             g = ground(self.kb, f)
             if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT) \

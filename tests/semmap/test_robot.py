@@ -252,3 +252,41 @@ def test_a_goal_with_no_place_asks_where_and_takes_the_answer(office):
     s.kb.close()
     assert replies[1] == "Where should I go? Tell me the place's name."
     assert replies[2].startswith("I am in the lab") and at == "laboratory"
+
+
+def test_a_short_move_drives_that_far_and_never_into_a_wall(office):
+    _, s = _talk(office, [])
+    x0, y0 = s.sim.x, s.sim.y
+    reply = s.handle("move forward 100 m").reply  # far more than the room: it stops short of the wall
+    moved = math.hypot(s.sim.x - x0, s.sim.y - y0)
+    assert reply.startswith("I moved forward") and "in the way" in reply and 0 < moved < 100
+    assert s.sim.navigable(s.sim.x, s.sim.y)
+    reply = s.handle("turn around").reply
+    x1, y1 = s.sim.x, s.sim.y
+    assert s.handle("go forward half a metre").reply == "I moved forward 0.5 m."
+    assert math.hypot(s.sim.x - x1, s.sim.y - y1) == pytest.approx(0.5, abs=0.06)
+    pose = s.kb.query_one(term("robot_pose", Var("P")))["P"]
+    s.kb.close()
+    assert (float(pose.args[0]), float(pose.args[1])) == pytest.approx((s.sim.x, s.sim.y), abs=1e-3)
+
+
+def test_come_here_drives_to_the_person_and_stops_beside_them(office):
+    replies, s = _talk(office, ["follow me", "[walks to printer1]", "stop", "[walks to corridor]", "come here"])
+    p = s.sim.person
+    gap = math.hypot(p.x - s.sim.x, p.y - s.sim.y)
+    s.kb.close()
+    assert replies[5].startswith("I am here, next to you (") and gap == pytest.approx(0.8, abs=0.1)
+
+
+def test_come_here_without_anyone_seen_says_so(office):
+    replies, s = _talk(office, ["come here"])
+    s.kb.close()
+    assert replies[1].startswith("I cannot see where you are")
+
+
+@pytest.mark.parametrize("said, m", [("two meters", 2.0), ("1.5 m", 1.5), ("half a metre", 0.5), ("a bit", 0.5),
+                                     ("", 1.0), ("one and a half metres", 1.5), ("a couple of meters", 2.0),
+                                     ("50 cm", 0.5), ("for 3 metres", 3.0)])
+def test_the_distance_a_move_says(said, m):
+    from semmap.nearby import metres
+    assert metres(said) == pytest.approx(m)

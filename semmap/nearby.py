@@ -1,0 +1,139 @@
+"""Short moves the robot makes on the spot: "move forward two metres", "come here".
+
+A MOTION frame with a DIRECTION (and maybe a DISTANCE) but no GOAL ("go back 1 m", "move
+left a bit") drives the simulated robot that far in that direction, in a straight line,
+stopping short of anything in the way (never into a wall); "come here" / "come to me"
+drives to the person the robot can see, stopping about :data:`BESIDE_M` from them. Both
+report what was really driven (the session writes the new ``robot_pose/1`` after the turn).
+
+Examples:
+    >>> metres("two meters"), metres("1.5 m"), metres("half a metre"), metres("a bit"), metres("")
+    (2.0, 1.5, 0.5, 0.5, 1.0)
+    >>> metres("one and a half metres"), metres("a couple of meters"), metres("50 cm"), metres("three steps")
+    (1.5, 2.0, 0.5, 1.5)
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any
+
+from grammars.frames import Frame, FrameName
+from kb.grounding import normalise_phrase
+from mapping.planning import NoRouteError
+from sim.robot import SimError
+
+__all__ = ["BESIDE_M", "DEFAULT_M", "metres", "is_short_move", "is_come_here", "move", "come_here"]
+
+DEFAULT_M = 1.0
+"""How far a move goes when no distance is said ("move forward")."""
+
+BESIDE_M = 0.8
+"""How far from the person "come here" stops."""
+
+_STEP_M = 0.05
+_WORDS = {"a": 1.0, "an": 1.0, "one": 1.0, "two": 2.0, "three": 3.0, "four": 4.0, "five": 5.0, "six": 6.0,
+          "seven": 7.0, "eight": 8.0, "nine": 9.0, "ten": 10.0, "half": 0.5, "couple": 2.0, "few": 3.0}
+_UNITS = {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0, "cm": 0.01, "centimeters": 0.01,
+          "centimetres": 0.01, "foot": 0.3048, "feet": 0.3048, "ft": 0.3048, "step": 0.5, "steps": 0.5,
+          "yard": 0.9144, "yards": 0.9144}
+_LITTLE = {"bit", "little", "tad", "touch"}
+_HERE = {"here", "over here", "me", "to me", "closer", "nearer", "back here"}
+
+
+def metres(distance: str | None) -> float:
+    """The length a DISTANCE element says, in metres (:data:`DEFAULT_M` when it says none)."""
+    words = re.findall(r"\d+(?:\.\d+)?|[a-z]+", (distance or "").lower())
+    if any(w in _LITTLE for w in words):
+        return 0.5
+    words = [w for w in words if w not in ("a", "an")] if {"couple", "few", "half"} & set(words) else words
+    number, unit = None, 1.0
+    for w in words:
+        if re.fullmatch(r"\d+(?:\.\d+)?", w):
+            number = float(w) if number is None else number
+        elif w in _WORDS and number is None:
+            number = _WORDS[w]
+        elif w == "half" and number is not None:
+            number += 0.5
+        elif w in _UNITS:
+            unit = _UNITS[w]
+    return DEFAULT_M if number is None else number * unit
+
+
+def is_short_move(frame: Frame) -> bool:
+    """A MOTION with a direction or a distance and nowhere to go to ("move forward 2 m")."""
+    return frame.name is FrameName.MOTION and frame.get("GOAL") is None and \
+        bool(frame.get("DIRECTION") or frame.get("DISTANCE")) and not frame.question
+
+
+def is_come_here(frame: Frame) -> bool:
+    """"come here", "come to me", "come closer": to the person who speaks."""
+    return frame.name in (FrameName.MOTION, FrameName.ARRIVING) and \
+        " ".join((frame.get("GOAL") or frame.get("DIRECTION") or "").lower().split()) in _HERE and \
+        (frame.lexical_unit or "").lower() in ("come", "get", "move", "go")
+
+
+def _heading(sim: Any, direction: str) -> tuple[float, str] | None:
+    d = normalise_phrase(direction or "forward")
+    if any(w in d.split() for w in ("back", "backward", "backwards", "backwards", "behind")):
+        return sim.theta + math.pi, "back"
+    if "left" in d.split():
+        return sim.theta + math.pi / 2, "left"
+    if "right" in d.split():
+        return sim.theta - math.pi / 2, "right"
+    if not d or any(w in d.split() for w in ("forward", "forwards", "ahead", "straight", "on", "front")):
+        return sim.theta, "forward"
+    return None
+
+
+def move(session: Any, frame: Frame) -> str:
+    """Drive ``frame``'s DIRECTION for its DISTANCE in a straight line; the reply says how far it went."""
+    sim = session.sim
+    head = _heading(sim, frame.get("DIRECTION") or "")
+    if head is None:
+        return f"I can move forward, back, left or right, not {frame.get('DIRECTION')}."
+    angle, said = head
+    want = metres(frame.get("DISTANCE"))
+    start = (sim.x, sim.y)
+    reach = 0.0
+    while reach + _STEP_M <= want + 1e-9:
+        x, y = start[0] + (reach + _STEP_M) * math.cos(angle), start[1] + (reach + _STEP_M) * math.sin(angle)
+        if not sim.navigable(x, y) or not sim.line_free(start, (x, y), navigable=True):
+            break
+        reach += _STEP_M
+    if reach < _STEP_M:
+        return f"I cannot move {said}: something is in the way."
+    theta = sim.theta  # backwards and sideways moves keep the heading the robot had for "forward"/"back"
+    goal = (start[0] + reach * math.cos(angle), start[1] + reach * math.sin(angle),
+            theta if said in ("forward", "back") else angle)
+    try:
+        sim.go_to(goal)
+    except (NoRouteError, SimError) as exc:
+        return f"I cannot move {said}: {exc}."
+    short = "" if reach >= want - 1e-6 else f": something is in the way after {reach:.1f} m"
+    return f"I moved {said} {reach:.1f} m{short}."
+
+
+def come_here(session: Any) -> str:
+    """Drive to about :data:`BESIDE_M` from the person the robot sees."""
+    sim = session.sim
+    p = sim.person
+    if p is None:
+        return "I cannot see where you are: tell me the place ('go to the kitchen') or say 'follow me'."
+    d = math.hypot(p.x - sim.x, p.y - sim.y)
+    if d <= BESIDE_M + 0.2:
+        return "I am here, next to you."
+    spot = None
+    for a in [math.atan2(sim.y - p.y, sim.x - p.x) + k * math.pi / 8 for k in (0, 1, -1, 2, -2, 3, -3, 4)]:
+        x, y = p.x + BESIDE_M * math.cos(a), p.y + BESIDE_M * math.sin(a)
+        if sim.navigable(x, y):
+            spot = (x, y, math.atan2(p.y - y, p.x - x))
+            break
+    if spot is None:
+        return "I cannot get next to you: there is no room around you."
+    try:
+        route = sim.go_to(spot)
+    except (NoRouteError, SimError) as exc:
+        return f"I cannot get to you: {exc}."
+    return f"I am here, next to you ({route.length:.1f} m)."
