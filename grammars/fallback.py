@@ -531,7 +531,8 @@ def propose(text: str, parser: "GrammarSets | None" = None, *, clauses_by_gramma
                     continue
                 if ctx is Context.CATEGORIZATION and any(
                         f.name is F.CATEGORIZATION and (f.get("ITEM") or "").split()[0].lower()
-                        in ("i", "we", "you", "he", "she", "they") for f in found):
+                        in ("i", "we", "you", "he", "she", "they", "where", "what", "which", "who", "how", "why",
+                            "when") for f in found):
                     found = []
                 if found:
                     break

@@ -354,8 +354,8 @@ class Parser:
                 deferred = deferred or frames
                 continue
             if c is Context.CATEGORIZATION:
-                if _about_a_person(frames):
-                    continue  # "we are hungry ...": a lead-in, not a statement about a place
+                if _about_a_person(frames) or _asks(frames):
+                    continue  # "we are hungry ...": a lead-in; "where is ...": a question no rule took
                 if _crosses_a_clause(frames):
                     # "it's dark in here, turn on the light": a lead-in, then a command
                     command = self.after_lead_in(text, (Context.MOTION,))
@@ -427,6 +427,17 @@ class Parser:
 
 #: subjects that name people: "we are hungry" says nothing about the place
 _PERSONS = frozenset("i we you he she they i'm we're you're".split())
+
+
+_WH_WORDS = frozenset("where what which who whom whose how why when".split())
+
+
+def _asks(frames: list[Frame]) -> bool:
+    """True if a statement's first frame is said about a wh-word ("where is the nearest window
+    to the lab" read as CATEGORIZATION with ITEM "where"): a question, never a statement."""
+    f = frames[0] if frames else None
+    words = (f.elements[0][1] if f is not None and f.elements else "").lower().split()
+    return f is not None and not f.question and bool(words) and words[0] in _WH_WORDS
 
 
 def _about_a_person(frames: list[Frame]) -> bool:

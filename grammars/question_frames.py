@@ -202,7 +202,8 @@ class QuestionFrames(FrameBuilder):
     def located_q(self, meta: Any, children: list) -> list[Frame]:
         """"is the kettle in the kitchen?": BEING_LOCATED with the THEME and the LOCATION it is
         asked about (lexical unit "is"); "are you in the corridor?" asks about the robot.  The
-        noun phrase's first place word starts the LOCATION; with none, it is "where is X?"."""
+        noun phrase's first place word starts the LOCATION; with none, no frame (another grammar
+        set reads it: "is it possible for you to go to the bathroom")."""
         els = self._elements(children)
         phrase = self._one(els, "ENTITY")
         said = self.span(meta.start_pos, els[0].start if els else meta.end_pos).lower().split()
@@ -210,7 +211,7 @@ class QuestionFrames(FrameBuilder):
             phrase = f"{said[1]} {phrase}"  # "am i in the kitchen": the speaker, asked about the robot's place
         m = PLACE_WORD.search(phrase)
         if m is None or not phrase[:m.start()].strip():
-            return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", phrase)], "where")
+            return []  # no place asked about ("is it possible for you to ..."): another grammar's
         return self._q(FrameName.BEING_LOCATED, [("THEME", phrase[:m.start()].strip()),
                                                  ("LOCATION", phrase[m.start():].strip())], said[0])
 

@@ -181,6 +181,7 @@ _DETERMINERS = {"the", "teh", "a", "an", "this", "that", "these", "those", "my",
 _RELATIVE = re.compile(
     r"^(?P<head>.+?)\s+(?:(?:that|which|who)\s+(?:is|are|'s)\s+)?"
     r"(?:in|inside|of|at|on|to|into)\s+(?P<area>.+)$")
+_NEAREST = re.compile(r"^(?:nearest|closest)\s+(?P<head>.+?)(?:\s+(?:to|from)\s+(?P<ref>.+))?$")
 _CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
 _WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
 
@@ -397,6 +398,31 @@ class _Found:
     area: str | None = None  # the relative phrase's area, when given
 
 
+def _xy_of(kb: Any, symbol: str | None) -> tuple[float, float] | None:
+    """Where ``symbol`` is (``position/2``), or the robot (``robot_pose/1``) for None."""
+    a = kb.query_one(term("robot_pose", Var("Pose")) if symbol is None else term("position", symbol, Var("Pose")))
+    pose = a["Pose"] if a else None
+    if isinstance(pose, Compound) and pose.arity >= 2:
+        return float(pose.args[0]), float(pose.args[1])
+    return None
+
+
+def _nearest(kb: Any, head: str, ref: str | None) -> _Found:
+    """"the nearest door", "the closest chair to the kitchen": of the things ``head`` names,
+    the one nearest the robot (or the one place ``ref`` names), as the crow flies."""
+    found = ground_phrase(kb, head)
+    if len(found.symbols) < 2:
+        return found
+    refs = ground_phrase(kb, ref).symbols if ref and ref not in ("you", "me", "us", "here") else [None]
+    origin = _xy_of(kb, refs[0]) if len(refs) == 1 else None
+    placed = [(s, _xy_of(kb, s)) for s in found.symbols if s != refs[0]]
+    placed = [(s, xy) for s, xy in placed if xy is not None]
+    if origin is None or not placed:
+        return found
+    best = min(placed, key=lambda p: (p[1][0] - origin[0]) ** 2 + (p[1][1] - origin[1]) ** 2)[0]
+    return _Found([best], found.cls, found.area)
+
+
 def _in_areas(kb: Any, head: str, areas: list[str]) -> _Found:
     """The things ``head`` names that are in one of ``areas`` (or are a door of one)."""
     heads = _labelled(kb, head)
@@ -431,6 +457,9 @@ def ground_phrase(kb: Any, phrase: str) -> _Found:
     found = _Found(_labelled(kb, phrase))
     if found.symbols:
         return found
+    m = _NEAREST.match(base)
+    if m:
+        return _nearest(kb, m.group("head"), m.group("ref"))
     m = _RELATIVE.match(base)
     if m:
         areas = [s for s in _labelled(kb, m.group("area"))]

@@ -772,6 +772,12 @@ def _type(kb: Any, frame: Frame) -> Answer:
     phrase = frame.get("ITEM") or ""
     if _ROBOT_PLACE.match(phrase.strip()):
         return _robot_where(kb, frame)
+    if normalise_phrase(phrase).split()[:1] in (["nearest"], ["closest"]):
+        # "what is the closest room to you?": which one it is, not what kind of thing
+        s = _symbol(kb, frame, "ITEM")
+        return Answer(frame, f"{_cap(normalise_phrase(phrase))} is {_the(kb, s)}.".replace(" to you ", " to me ")
+                      .replace("Nearest", "The nearest").replace("Closest", "The closest"),
+                      term("position", s, Var("Pose")))
     head = _AFTER_HEAD.sub("", phrase.strip())
     if _is_plural(phrase) and (_rooms_word(head) or _strip_parts(head) in _ANYTHING):
         # "what are the rooms?", "what are the things in the lab?": a listing, not a kind

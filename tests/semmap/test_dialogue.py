@@ -222,3 +222,20 @@ def test_greetings_thanks_and_help_get_a_reply_not_i_did_not_understand(kb, text
 
 def test_a_greeting_before_a_command_does_not_hide_the_command(kb):
     assert Dialogue(kb).handle("hello, go to the phd room").action == "GO_TO"
+
+
+def test_the_nearest_thing_is_the_one_nearest_the_robot_or_the_place_said(kb):
+    kb.assert_(term("robot_pose", term("pose", 1.0, 1.0, 0.0)))
+    d = Dialogue(kb)
+    assert d.handle("where is the nearest printer?").reply.startswith("The printer2 in the office is in the office")
+    assert d.handle("which is the closest printer to the lab?").reply.startswith(
+        "The closest printer to the lab is the printer1")
+    assert d.handle("go to the closest printer").reply.endswith("at (1.50, 1.50).")  # printer2's pose
+
+
+def test_a_where_question_no_rule_takes_is_never_a_statement_about_where(kb):
+    from grammars.parser import parse
+    (f,) = parse("where is the nearest printer to the lab")
+    assert f.question and f.name.value == "LOCATING"
+    (f,) = parse("what is the distance from the lab to the office")
+    assert (f.name.value, f.get("SOURCE"), f.get("GOAL")) == ("DISTANCE", "from the lab", "to the office")
