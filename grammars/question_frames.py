@@ -24,13 +24,16 @@ from lark import Tree, v_args
 from grammars.frames import Frame, FrameBuilder, FrameName, _Element, _flatten, fact_frame
 from grammars.vocabulary import PERSON_WORDS, ROOM_WORDS, attribute_of
 
-__all__ = ["PLACE_WORD", "QuestionFrames"]
+__all__ = ["JOINED", "PLACE_WORD", "QuestionFrames"]
 
 #: "and" between the two places of "the distance between the lab and the bathroom"
 _BETWEEN = re.compile(r"\s+and\s+", re.IGNORECASE)
 #: the first spatial preposition of a noun phrase (common.lark's _loc_pp): where its place starts
 PLACE_WORD = re.compile(r"\b(?:in front of|on top of|next to|close to|closer to|nearest to|in|on|at|near|inside|"
                          r"behind|under|beside|between|above|below|beneath|by|outside|opposite)\b", re.IGNORECASE)
+#: "X connected to Y", "X next to Y" in a yes/no question: whether two rooms share a door
+JOINED = re.compile(r"^(.+?)\s+(?:(?:directly\s+)?(?:connected|linked|joined|adjacent)\s+(?:to|with)|next\s+to)\s+(.+)$",
+                     re.IGNORECASE)
 #: prepositions after which a place is a neighbour: "which rooms are next to the corridor"
 _NEIGHBOUR = ("next to", "adjacent to", "beside", "near", "close to", "off", "by")
 
@@ -209,6 +212,9 @@ class QuestionFrames(FrameBuilder):
         said = self.span(meta.start_pos, els[0].start if els else meta.end_pos).lower().split()
         if said[1:] and said[1] in ("i", "we"):
             phrase = f"{said[1]} {phrase}"  # "am i in the kitchen": the speaker, asked about the robot's place
+        joined = JOINED.match(phrase)
+        if joined:  # "is the corridor connected to the lab?": yes or no, from the doors between them
+            return self._q(FrameName.ADJACENCY, [("FIGURE", joined.group(1)), ("GROUND", joined.group(2))], said[0])
         m = PLACE_WORD.search(phrase)
         if m is None or not phrase[:m.start()].strip():
             return []  # no place asked about ("is it possible for you to ..."): another grammar's

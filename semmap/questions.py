@@ -34,7 +34,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from grammars.frames import Frame, FrameName
-from grammars.question_frames import PLACE_WORD
+from grammars.question_frames import JOINED, PLACE_WORD
 from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES, attribute_of
 from kb.errors import SemmapError
 from kb.grounding import (Action, Grounding, Referent, class_of_phrase, class_phrase, domain_hint,
@@ -439,19 +439,37 @@ def _being_located(kb: Any, frame: Frame) -> Answer:
     return Answer(frame, f"{_cap(where)} there {'is' if len(found) == 1 else 'are'} {_objects_group(kb, found)}.", goal)
 
 
-def _as_located(kb: Any, frame: Frame) -> Frame | None:
-    """"is the sofa in the living room?" read as STATE_OF_ENTITY (ENTITY "the sofa in the living",
-    STATE "room": a last word the grammar cannot tell from a state) -> the BEING_LOCATED question
-    it is, when the state is no state word and the place with it names one thing of the world."""
+def _read_again(kb: Any, frame: Frame) -> Frame | None:
+    """A yes/no question the grammar read as STATE_OF_ENTITY because its last word could be a
+    state, read again: "is the sofa in the living room?" (ENTITY "the sofa in the living",
+    STATE "room") -> BEING_LOCATED when the place names one thing of the world; "are the lab and
+    the corridor connected?", "is the lab adjacent to the meeting room?" -> ADJACENCY; None for
+    a state word or anything else."""
     entity, state = frame.get("ENTITY") or "", frame.get("STATE") or ""
+    if not state or state.lower() in STATES or state.lower() in COLOURS:
+        return None
+    pair = _conjuncts(entity)
+    if state.lower() in ("connected", "linked", "joined", "adjacent", "neighbours", "neighbors") and len(pair) == 2:
+        # "are the lab and the corridor connected?"
+        return Frame(FrameName.ADJACENCY, (("FIGURE", pair[0]), ("GROUND", pair[1])), frame.lexical_unit, frame.text,
+                     question=True)
+    joined = JOINED.match(f"{entity} {state}")
+    if joined:  # "is the lab adjacent to the meeting room?" (STATE "room")
+        return Frame(FrameName.ADJACENCY, (("FIGURE", joined.group(1)), ("GROUND", joined.group(2))),
+                     frame.lexical_unit, frame.text, question=True)
     m = PLACE_WORD.search(entity)
-    if not state or state.lower() in STATES or state.lower() in COLOURS or m is None or not entity[:m.start()].strip():
+    if m is None or not entity[:m.start()].strip():
         return None
     place = f"{entity[m.start():].strip()} {state}"
     if len(ground_phrase(kb, place).symbols) != 1:
         return None
     return Frame(FrameName.BEING_LOCATED, (("THEME", entity[:m.start()].strip()), ("LOCATION", place)),
                  frame.lexical_unit, frame.text, question=True)
+
+
+def _reread(kb: Any, frame: Frame) -> Answer:
+    """The answer to a yes/no question :func:`_read_again` read again."""
+    return _adjacency(kb, frame) if frame.name is FrameName.ADJACENCY else _is_it_there(kb, frame)
 
 
 def _is_it_there(kb: Any, frame: Frame) -> Answer:
@@ -854,6 +872,18 @@ def _adjacency(kb: Any, frame: Frame) -> Answer:
     goal = Compound(";", (term("door_between", Var("Door"), area, Var("Room")),
                           term("door_between", Var("Door"), Var("Room"), area)))
     near = _neighbours(kb, area)
+    if frame.get("FIGURE") and frame.lexical_unit in ("is", "are"):  # "is the corridor connected to the lab?"
+        other = _symbol(kb, frame, "FIGURE")
+        other = _area_of(kb, other) or other
+        if not _is_area(kb, other) or not _is_area(kb, area):
+            raise _Cannot(f"I know which rooms connect to each other, not whether {_the(kb, other)} "
+                          f"is next to {_the(kb, area)}: ask 'is {_the(kb, other)} near {_the(kb, area)}?'.")
+        doors = [d for r, d in near if r == other]
+        if doors:
+            return Answer(frame, f"Yes, {_the(kb, other)} connects to {_the(kb, area)} "
+                                 f"through {_listing([_the(kb, d) for d in doors])}.", goal)
+        said = f"; {_the(kb, area)} connects to {_listing([_the(kb, r) for r, _ in near])}" if near else ""
+        return Answer(frame, f"No, no door joins {_the(kb, other)} and {_the(kb, area)}{said}.", goal)
     if not near:
         return Answer(frame, f"No room connects to {_the(kb, area)} as far as I know.", goal)
     return Answer(frame, f"{_cap(_the(kb, area))} connects to {_listing([_the(kb, r) for r, _ in near])}.", goal)
@@ -1043,7 +1073,7 @@ _ANSWERS: dict[FrameName, Callable[[Any, Frame, Router | None], Answer]] = {
     FrameName.EXISTENCE: lambda kb, f, r: _existence(kb, f),
     FrameName.QUANTITY: lambda kb, f, r: _quantity(kb, f),
     FrameName.STATE_OF_ENTITY: lambda kb, f, r: _either(_yes_no(kb, f, r)) if f.lexical_unit == "or"
-    else _is_it_there(kb, _as_located(kb, f)) if _as_located(kb, f) else _yes_no(kb, f, r),
+    else _reread(kb, _read_again(kb, f)) if _read_again(kb, f) else _yes_no(kb, f, r),
     FrameName.COLOR: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("COLOR")) else _yes_no(kb, f),
     FrameName.SUBSTANCE: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("SUBSTANCE")) else _yes_no(kb, f),
     FrameName.DIMENSION: lambda kb, f, r: _dimension(kb, f),

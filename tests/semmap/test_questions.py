@@ -285,3 +285,13 @@ def test_are_you_in_a_room_answers_from_the_robot_pose(sessions):
     other = "the kitchen" if room != "the kitchen" else "the living room"
     assert s.handle(f"are you in {room}?").reply == f"Yes, I am in {room}."
     assert s.handle(f"are you in {other}?").reply == f"No, {here[:1].lower()}{here[1:]}"
+
+
+@pytest.mark.parametrize("text, start", [
+    ("is the corridor connected to the lab?", "Yes, the corridor connects to the lab through "),
+    ("are the lab and the corridor connected?", "Yes, the lab connects to the corridor through "),
+    ("is the lab next to the bathroom?", "No, no door joins the lab and the bathroom; the bathroom connects to"),
+    ("is the lab adjacent to the meeting room", "No, no door joins the lab and the meeting room"),
+])
+def test_whether_two_rooms_connect_is_answered_from_their_doors(sessions, text, start):
+    assert sessions["office"].handle(text).reply.startswith(start)
