@@ -50,6 +50,7 @@ __all__ = [
     "instances",
     "name_of",
     "domain_hint",
+    "floor_m2",
     "leads_the_speaker",
     "says_nothing",
     "normalise_phrase",
@@ -181,6 +182,7 @@ _DETERMINERS = {"the", "teh", "a", "an", "this", "that", "these", "those", "my",
 _RELATIVE = re.compile(
     r"^(?P<head>.+?)\s+(?:(?:that|which|who)\s+(?:is|are|'s)\s+)?"
     r"(?:in|inside|of|at|on|to|into)\s+(?P<area>.+)$")
+_SIZED = re.compile(r"^(?P<how>biggest|largest|smallest|tiniest)\s+(?P<head>.+)$")
 _NEAREST = re.compile(r"^(?:nearest|closest)\s+(?P<head>.+?)(?:\s+(?:to|from)\s+(?P<ref>.+))?$")
 _CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
 _WORD = re.compile(r"[^\W_]+(?:-[^\W_]+)*")
@@ -423,6 +425,39 @@ def _nearest(kb: Any, head: str, ref: str | None) -> _Found:
     return _Found([best], found.cls, found.area)
 
 
+def _one_of(kb: Any, symbol: str) -> str:
+    """How a clarification question names one candidate: "the one in the lab", "the one between
+    the corridor and the lab" (a door), else "the <its name>"."""
+    door = kb.query_one(term("door_between", symbol, Var("A"), Var("B")))
+    if door:
+        return f"the one between the {_name(kb, door['A'])} and the {_name(kb, door['B'])}"
+    area = _area(kb, symbol)
+    if area:
+        return f"the one in the {_name(kb, area)}"
+    return f"the {_name(kb, symbol)}"
+
+
+def floor_m2(kb: Any, area: str) -> float:
+    """The floor of ``area`` in m², summed over its cells of the cell map (``cell/5``); 0 without cells."""
+    total = 0.0
+    for a in kb.query(term("cell", Var("_C"), term("box", Var("X0"), Var("Y0"), Var("X1"), Var("Y1")), area,
+                           Var("_O"), Var("_D"))):
+        total += (float(a["X1"]) - float(a["X0"])) * (float(a["Y1"]) - float(a["Y0"]))
+    return total
+
+
+def _by_floor(kb: Any, head: str, biggest: bool) -> _Found:
+    """"the biggest room", "the smallest area": of the areas ``head`` names, the one of most
+    (or least) floor in the cell map."""
+    found = ground_phrase(kb, head)
+    sized = [(floor_m2(kb, s), s) for s in found.symbols if kb.ask(term("area", s))]
+    sized = [(m2, s) for m2, s in sized if m2 > 0]
+    if len(found.symbols) < 2 or not sized:
+        return found
+    best = (max if biggest else min)(sized)[1]
+    return _Found([best], found.cls, found.area)
+
+
 def _in_areas(kb: Any, head: str, areas: list[str]) -> _Found:
     """The things ``head`` names that are in one of ``areas`` (or are a door of one)."""
     heads = _labelled(kb, head)
@@ -460,6 +495,9 @@ def ground_phrase(kb: Any, phrase: str) -> _Found:
     m = _NEAREST.match(base)
     if m:
         return _nearest(kb, m.group("head"), m.group("ref"))
+    m = _SIZED.match(base)
+    if m:
+        return _by_floor(kb, m.group("head"), m.group("how") in ("biggest", "largest"))
     m = _RELATIVE.match(base)
     if m:
         areas = [s for s in _labelled(kb, m.group("area"))]
@@ -559,15 +597,16 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
                 candidates=(ref.symbol,), element=element)
         return ref
     if len(found.symbols) > 1:
-        options = []
-        for s in found.symbols:
-            area = _area(kb, s)
-            options.append(f"the one in the {_name(kb, area)}" if area else f"the {_name(kb, s)}")
+        options = [_one_of(kb, s) for s in found.symbols]
         if len(set(options)) < len(options):
-            options = [_name(kb, s) + (f" in {_name(kb, _area(kb, s))}" if _area(kb, s) else "")
-                       for s in found.symbols]
+            options = [f"the {_name(kb, s)}" + (f" in the {_name(kb, _area(kb, s))}" if _area(kb, s) else "")
+                       if options.count(o) > 1 else o for s, o in zip(found.symbols, options)]
         if len(set(options)) < len(options):
-            # alike in name and room ("the chair in the living room", four times): their symbols
+            # alike in name and room ("the chair in the living room", four times): where each stands
+            xy = [_xy_of(kb, s) for s in found.symbols]
+            options = [f"{o} at ({p[0]:.1f}, {p[1]:.1f})" if p and options.count(o) > 1 else o
+                       for o, p in zip(options, xy)]
+        if len(set(options)) < len(options):
             options = list(found.symbols)
         listed = ", ".join(options[:-1]) + " or " + options[-1]
         return Grounding(frame, action, question=f"Which {words}: {listed}?",

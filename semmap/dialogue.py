@@ -439,11 +439,27 @@ class Dialogue:
         if answer is not None and answer.get("ANSWER") == "yes" and len(cands) == 1 \
                 and not answer.get("LOCATION") and not answer.get("THEME"):
             return cands[0]
+        nth = _ordinal(text)
+        if nth is not None and cands and nth < len(cands):
+            return cands[nth]  # "the second one", "the last one": in the order the question listed them
         where = answer.get("LOCATION") if answer is not None else None
         named = answer.get("THEME") if answer is not None else None
+        if where is None and answer is None:
+            m = _THE_ONE_IN.match(text.strip())
+            where = m.group(1) if m else None  # "the one in the lab", "the one between the corridor and the lab"
         if where:
-            areas = ground_phrase(self.kb, where).symbols
-            inside = [c for c in cands if any(self.kb.ask(Compound("located_in", (c, a))) for a in areas)]
+            between = re.match(r"\s*between\s+(.+?)\s+and\s+(.+)$", where, re.IGNORECASE)
+            areas = [a for part in between.groups() for a in ground_phrase(self.kb, part).symbols] if between \
+                else ground_phrase(self.kb, where).symbols
+            inside = [c for c in cands if any(self.kb.ask(Compound("located_in", (c, a))) or
+                                              self.kb.ask(Compound("door_between", (c, a, _var("_B")))) or
+                                              self.kb.ask(Compound("door_between", (c, _var("_A"), a))) for a in areas)]
+            if len(inside) > 1 and len(areas) > 1:
+                # "between the corridor and the lab": the door of both
+                both = [c for c in inside if all(self.kb.ask(Compound("door_between", (c, a, _var("_B")))) or
+                                                 self.kb.ask(Compound("door_between", (c, _var("_A"), a)))
+                                                 for a in areas)]
+                inside = both or inside
             if len(inside) == 1:
                 return inside[0]
             if not cands and len(areas) == 1:
@@ -459,6 +475,17 @@ class Dialogue:
 
 
 _RELATIVE = {"that", "which", "who"}
+_ORDINALS = {"first": 0, "1st": 0, "second": 1, "2nd": 1, "third": 2, "3rd": 2, "fourth": 3, "4th": 3,
+             "fifth": 4, "5th": 4, "sixth": 5, "6th": 5, "last": -1}
+_THE_ONE_IN = re.compile(r"^(?:the\s+)?(?:one|door|window)?\s*((?:in|inside|at|near|between|by|of)\s+.+?)[.!?]*$",
+                         re.IGNORECASE)
+
+
+def _ordinal(text: str) -> int | None:
+    """0 for "the first one", 1 for "the second", -1 for "the last one"; None for anything else."""
+    words = re.sub(r"[^\w ]+", " ", text.lower()).split()
+    words = [w for w in words if w not in ("the", "one", "please", "i", "mean", "no")]
+    return _ORDINALS.get(words[0]) if len(words) == 1 else None
 
 
 def _confirmed(frame: Frame) -> Frame:

@@ -38,7 +38,7 @@ from grammars.question_frames import JOINED, PLACE_WORD
 from grammars.vocabulary import COLOURS, MATERIALS, ROOM_WORDS, STATES, attribute_of
 from kb.errors import SemmapError
 from kb.grounding import (Action, Grounding, Referent, class_of_phrase, class_phrase, domain_hint,
-                          ground_phrase, name_of, normalise_phrase, resolve, symbol_phrase)
+                          floor_m2, ground_phrase, name_of, normalise_phrase, resolve, symbol_phrase)
 from kb.grounding import plural as _plural
 from kb.grounding import singular as _singular
 from kb.terms import Compound, Var, term
@@ -771,6 +771,11 @@ def _dimension(kb: Any, frame: Frame) -> Answer:
         # "how heavy is the fridge": a quantity the map does not keep
         return Answer(frame, f"I don't know how {asked[-1]} {the} is: {_NOT_KEPT}.", goal)
     size = values[0][0] if values else None
+    if not (isinstance(size, Compound) and size.arity == 3) and _is_area(kb, s) and floor_m2(kb, s) > 0:
+        # a room: its floor in the cell map
+        cells = term("aggregate_all", "count", term("cell", Var("_C"), Var("_B"), s, Var("_O"), Var("_D")), Var("N"))
+        return Answer(frame, f"{_cap(the)} has about {floor_m2(kb, s):.0f} m² of floor (its cells in the cell map).",
+                      cells)
     if not (isinstance(size, Compound) and size.arity == 3):
         return Answer(frame, f"I don't know how big {the} is.", goal)
     w, d, h = (float(v) for v in size.args)
@@ -790,12 +795,11 @@ def _type(kb: Any, frame: Frame) -> Answer:
     phrase = frame.get("ITEM") or ""
     if _ROBOT_PLACE.match(phrase.strip()):
         return _robot_where(kb, frame)
-    if normalise_phrase(phrase).split()[:1] in (["nearest"], ["closest"]):
-        # "what is the closest room to you?": which one it is, not what kind of thing
+    if normalise_phrase(phrase).split()[:1] in (["nearest"], ["closest"], ["biggest"], ["largest"], ["smallest"]):
+        # "what is the closest room to you?", "the biggest room": which one it is, not what kind of thing
         s = _symbol(kb, frame, "ITEM")
-        return Answer(frame, f"{_cap(normalise_phrase(phrase))} is {_the(kb, s)}.".replace(" to you ", " to me ")
-                      .replace("Nearest", "The nearest").replace("Closest", "The closest"),
-                      term("position", s, Var("Pose")))
+        said = re.sub(r"\b(?:to|from) (?:you|yourself)$", "to me", normalise_phrase(phrase))
+        return Answer(frame, f"The {said} is {_the(kb, s)}.", term("position", s, Var("Pose")))
     head = _AFTER_HEAD.sub("", phrase.strip())
     if _is_plural(phrase) and (_rooms_word(head) or _strip_parts(head) in _ANYTHING):
         # "what are the rooms?", "what are the things in the lab?": a listing, not a kind
