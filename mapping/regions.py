@@ -15,19 +15,26 @@ module holds both.
 2. **Regions and areas, given the tags** (:func:`assign`). Basins whose saddle is not a
    real neck (it keeps at least :data:`NECK_RATIO` of the smaller side's peak clearance,
    or is less than :data:`NECK_DEPTH_M` below it) are one **region**, a room as the map
-   shows it (a union-find over the edges). A region holding one tag is that tag's,
-   wherever in it the tag stands: near a wall, in a corner, in the doorway (a watershed
-   seeded at the tag's pixel gives such a tag only what its neighbours' floods leave
-   over: the 0 m² areas of earlier builds), as far as the region's basins are of the
-   tag's kind: open floor for a tag on open floor, passages and nooks for a tag in a
-   passage (a corridor's tag does not take the hall it opens onto). A region holding
-   several tags is split between them by a flood of the clearance from their basins:
-   at the narrowest passage between them; where that starves a tag, coarsened so that
-   they meet half-way where the clearance is even; two tags in one basin first split
-   it half-way (a flat flood). Last, everything no tag claimed (untagged regions, the
-   basins of another kind) goes to the area it reaches by the widest way: a watershed
-   of the clearance from the areas so far, as the earlier method flooded from the
-   tags' pixels.
+   shows it (a union-find over the edges). Each tag's **run** is the basins of its
+   region it reaches step by step through alike basins (where the wider of two keeps
+   :data:`NECK_RATIO` of its peak clearance at their saddle): its room's floor, its
+   corridor's plateaus up to where it opens onto a wider space. A region holding one
+   tag is that tag's, wherever in it the tag stands: near a wall, in a corner, in the
+   doorway (a watershed seeded at the tag's pixel gives such a tag only what its
+   neighbours' floods leave over: the 0 m² areas of earlier builds), as far as the
+   region's basins are of the tag's kind (open floor for a tag on open floor, passages
+   and nooks for a tag in a passage: a corridor's tag does not take the hall it opens
+   onto) and are in its run or at least as wide as where it stands (a room's tag does
+   not take a narrower corridor leaving it at full width). A region holding several
+   tags is split between them by a flood of the clearance from their runs: at the
+   narrowest passage between them; where that starves a tag, coarsened so that they
+   meet half-way where the clearance is even; two tags in one basin first split it
+   half-way (a flat flood). Last, everything no tag claimed (untagged regions, the
+   basins of another kind): a basin the areas reach by steps where the wider basin
+   keeps more than half its clearance joins, whole, the area it is likest (a stretch of
+   corridor past a jamb joins the corridor, not the room opening onto it); the rest
+   goes to the area it reaches by the widest way: a watershed of the clearance from
+   the areas so far, as the earlier method flooded from the tags' pixels.
 
 Untagged free space that no tag reaches (another piece between walls and door lines)
 belongs to no area.
@@ -72,6 +79,15 @@ fair share (see ``_split_region``)."""
 _OPEN_SHARE = 0.5
 """A basin whose peak clearance is below this share of its region's peak is a passage
 or a nook of the region (thin), not its open floor (see ``_claims``)."""
+
+_LIKE = float(-np.log(NECK_RATIO))
+"""Two adjacent basins are **alike** (one room's floor, one passage's run) when the
+wider keeps :data:`NECK_RATIO` of its peak clearance where they meet (a saddle that is
+no neck for either side; see ``_step_costs``)."""
+
+_JOIN = float(np.log(2.0))
+"""A basin no tag claimed joins, whole, the area it reaches by steps where the wider
+basin keeps more than half its peak clearance (see ``_step_costs``)."""
 
 _SENTINEL = np.int32(2**31 - 1)
 """Watershed marker of the walls away from free space (never a label)."""
@@ -490,10 +506,58 @@ def _claims(peak: np.ndarray, roots: np.ndarray, basin_of: np.ndarray,
     return mine & (lut > 0)
 
 
+def _step_costs(peak: np.ndarray, edges: np.ndarray, saddle: np.ndarray) -> np.ndarray:
+    """How unlike each pair of adjacent basins is: ``ln(wider peak / saddle)``, how far
+    the wider of the two narrows to meet the other (a room beside the passage it opens
+    onto, a passage beside the hall, a neck between them). 0 for two plateaus of one
+    corridor that meet at its full width."""
+    if edges.size == 0:
+        return np.zeros(0)
+    wider = np.maximum(peak[edges[:, 0]], peak[edges[:, 1]])
+    return np.log(np.maximum(wider, 1e-6) / np.maximum(saddle, 1e-6))
+
+
+def _grow_alike(owner: np.ndarray, edges: np.ndarray, cost: np.ndarray,
+                limit: float) -> np.ndarray:
+    """``owner`` (area per basin, 0 none) grown over the steps cheaper than ``limit``,
+    cheapest first, never joining two areas: each basin takes the area it reaches by the
+    path whose dearest step is cheapest (a minimum spanning forest rooted at the owned
+    basins)."""
+    owner = owner.copy()
+    sel = np.nonzero(cost < limit)[0]
+    if sel.size == 0:
+        return owner
+    uf = _UnionFind(owner.size)
+    for k in sel[np.argsort(cost[sel], kind="stable")]:
+        ra, rb = uf.find(int(edges[k, 0])), uf.find(int(edges[k, 1]))
+        if ra == rb or (owner[ra] and owner[rb]):
+            continue
+        uf.parent[rb] = ra
+        owner[ra] = owner[ra] or owner[rb]
+    comp = np.asarray([uf.find(i) for i in range(owner.size)])
+    return np.where(owner > 0, owner, owner[comp])
+
+
+def _owners_in(labels: np.ndarray, markers: np.ndarray, out: np.ndarray) -> None:
+    """Set ``out[basin]`` to the area holding most of each basin's pixels, for the
+    basins of ``labels`` (one box) that ``markers`` (the same box) labels."""
+    sel = markers > 0
+    if not sel.any():
+        return
+    base = np.int64(markers.max()) + 1
+    codes, counts = np.unique(labels[sel].astype(np.int64) * base + markers[sel],
+                              return_counts=True)
+    basin, area = np.divmod(codes, base)
+    order = np.lexsort((-counts, basin))          # per basin, its largest area first
+    first = order[np.r_[True, basin[order][1:] != basin[order][:-1]]]
+    out[basin[first]] = area[first]
+
+
 def _flood_rest(alt: np.ndarray, labels: np.ndarray, markers: np.ndarray,
-                edges: np.ndarray, assigned: np.ndarray) -> np.ndarray:
-    """``markers`` (consumed) with every basin not ``assigned`` flooded from them: a
-    watershed of ``alt``, so each such pixel takes the area it reaches by the widest way.
+                edges: np.ndarray, assigned: np.ndarray, given: np.ndarray) -> np.ndarray:
+    """``markers`` (consumed) with each basin ``given`` an area (> 0) filled with it, and
+    every other basin not ``assigned`` flooded from them: a watershed of ``alt``, so
+    each such pixel takes the area it reaches by the widest way.
 
     The basins are flooded one group of adjacent ones at a time, inside the group's
     bounding box: a label reaches a group only through the group itself, so this is one
@@ -501,9 +565,9 @@ def _flood_rest(alt: np.ndarray, labels: np.ndarray, markers: np.ndarray,
     assigned basin (free space no tag reaches) stays 0.
     """
     n = assigned.size
-    rest = ~assigned
+    rest = ~(assigned | (given > 0))
     rest[0] = False
-    if not rest.any():
+    if not rest.any() and not given.any():
         return markers
     both = rest[edges[:, 0]] & rest[edges[:, 1]]
     graph = coo_matrix((np.ones(int(both.sum())), (edges[both, 0], edges[both, 1])),
@@ -517,6 +581,8 @@ def _flood_rest(alt: np.ndarray, labels: np.ndarray, markers: np.ndarray,
     boxes: dict[int, list[int]] = {}
     h, w = labels.shape
     for bid, box in enumerate(ndimage.find_objects(labels), start=1):
+        if box is not None and bid < n and given[bid] > 0:
+            markers[box][labels[box] == bid] = given[bid]
         g = int(group[bid]) if bid < n else 0
         if box is None or g == 0:
             continue
@@ -551,32 +617,51 @@ def assign(b: Basins, seeds: list[tuple[int, int]]) -> Assignment:
         if basin_of[i] > 0:       # a tag on a speck of free space no basin holds: no area
             groups.setdefault(int(r), []).append(i)
     shared = [g for g in groups.values() if len(g) > 1]
+    # Each tag's run: the basins of its region alike its own, step by step (its room's
+    # floor, its corridor up to where it opens onto a wider space); where two tags'
+    # runs meet, each basin goes to the one it is likest.
+    cost = _step_costs(peak, edges, saddle)
+    tag_basin = np.zeros(n, np.int32)
+    tag_basin[basin_of[basin_of > 0]] = np.nonzero(basin_of > 0)[0] + 1
+    inside = roots[edges[:, 0]] == roots[edges[:, 1]] if edges.size else np.zeros(0, bool)
+    run = _grow_alike(tag_basin, edges[inside], cost[inside], _LIKE)
     # Markers: a region holding one tag is that tag's (the basins of its kind, see
-    # _claims); a region holding several is split between their basins (_split_region).
+    # _claims, that are in its run or at least as wide as where it stands: the floor
+    # it opens onto, not a narrower passage unlike its own); a region holding several
+    # is split between their runs (_split_region).
     lut = np.zeros(n, np.int32)
+    stand = np.zeros(n)                 # the widest basin a tag of the region stands in
+    np.maximum.at(stand, roots[basin_of[basin_of > 0]], peak[basin_of[basin_of > 0]])
     for g in groups.values():
         if len(g) == 1:
             lut[roots == roots[basin_of[g[0]]]] = g[0] + 1
-    lut[~_claims(peak, roots, basin_of, lut)] = 0
+    lut[~_claims(peak, roots, basin_of, lut) | ((run == 0) & (peak < stand[roots]))] = 0
     markers = lut[labels]
+    owner = lut.copy()
     if shared:
         region_img = roots.astype(np.int32)[labels]
         region_img[labels == 0] = 0
         boxes = ndimage.find_objects(region_img)
         for g in shared:
-            core = np.zeros(n, np.int32)
-            for i in g:
-                core[basin_of[i]] = i + 1
             reg = int(region_of[g[0]])
-            _split_region(region_img, boxes[reg - 1], reg, labels, b, core,
+            core = np.where(roots == reg, run, 0).astype(np.int32)
+            box = boxes[reg - 1]
+            _split_region(region_img, box, reg, labels, b, core,
                           {i + 1: seeds[i] for i in g}, markers)
+            _owners_in(labels[box], np.where(region_img[box] == reg, markers[box], 0), owner)
         del region_img
-    # The rest (untagged regions, basins no tag claimed) goes to the area it reaches by
-    # the widest way: a watershed of the clearance from the areas so far.
+    # The rest (untagged regions, basins no tag claimed): a basin the areas reach by
+    # steps each less than twice as unlike (a passage piece continuing a tag's passage,
+    # a hall opening wide onto a tagged hall) joins that area whole; what is left goes
+    # to the area it reaches by the widest way: a watershed of the clearance from the
+    # areas so far.
     assigned = lut > 0
     for g in shared:
         assigned[roots == region_of[g[0]]] = True
-    out = _flood_rest(b.altitude, labels, markers, edges, assigned)
+    owner[~assigned] = 0
+    given = _grow_alike(owner, edges, cost, _JOIN)
+    given[assigned] = 0
+    out = _flood_rest(b.altitude, labels, markers, edges, assigned, given)
     clear_at = np.asarray([float(b.clearance[r, c]) for r, c in seeds])
     k = max(int(round(1.0 / b.resolution)), 1)
     h, w = labels.shape

@@ -236,6 +236,77 @@ def test_a_tag_in_a_short_passage_does_not_cut_the_open_room_beside_it():
     assert (rm.labels[34:50, 84:107] == rm.label_of("passage")).all()
 
 
+def _corridor_with_rooms() -> np.ndarray:
+    """0.1 m/px: a corridor 1.2 m wide and 24 m long (rows 50..61); above it five 4 x 4 m
+    rooms side by side (cols 4 + 48k .. 43 + 48k), each opening onto it through a 2 m
+    gap in its 0.2 m wall, no doors."""
+    img = np.zeros((64, 244), np.uint8)
+    img[50:62, 2:242] = 255
+    for k in range(5):
+        c0 = 4 + k * 48
+        img[8:48, c0:c0 + 40] = 255
+        img[48:50, c0 + 10:c0 + 30] = 255
+    return img
+
+
+def _holds(rm: RoomMap, m, rows: slice, cols: slice, name: str) -> bool:
+    """Every free pixel of the box (rows, cols) is in the area ``name``."""
+    return bool((rm.labels[rows, cols][m.free[rows, cols]] == rm.label_of(name)).all())
+
+
+def test_a_corridors_tag_keeps_its_corridor_along_the_rooms_opening_onto_it():
+    m = from_image(_corridor_with_rooms(), resolution=0.1)
+    top = m.height * 0.1
+    rooms = [(f"room{k}", (12 + k * 48) * 0.1, top - 1.2) for k in range(5)]
+    rm = build_room_map(m, rooms + [("corridor", 4.75, top - 5.6)])
+    # The corridor's plateaus are alike, step by step, so they are the corridor tag's
+    # run: the rooms opening on its side as wide as it is do not take it piece by piece.
+    assert _holds(rm, m, slice(50, 62), slice(52, 242), "corridor")
+    for k in range(5):
+        assert _holds(rm, m, slice(8, 48), slice(4 + k * 48, 44 + k * 48), f"room{k}")
+
+
+def _narrowed_corridor() -> np.ndarray:
+    """0.1 m/px: a corridor 1.4 m wide and 30 m long (rows 40..53), narrowed to 1.0 m by
+    jambs every 6 m; below it a 5 x 5 m room (rows 56..105, cols 150..199) opening onto
+    it through a 2 m gap."""
+    img = np.zeros((110, 304), np.uint8)
+    img[40:54, 2:302] = 255
+    for c in range(62, 300, 60):
+        img[40:42, c:c + 3] = 0
+        img[52:54, c:c + 3] = 0
+    img[56:106, 150:200] = 255
+    img[54:56, 165:185] = 255
+    return img
+
+
+def test_an_untagged_stretch_of_corridor_joins_the_corridor_not_the_room_beside_it():
+    m = from_image(_narrowed_corridor(), resolution=0.1)
+    top = m.height * 0.1
+    rm = build_room_map(m, [("corridor", 2.0, top - 4.7), ("room", 17.5, top - 10.0)])
+    # Past each jamb the corridor is a region of its own, with no tag; each goes whole
+    # to the area it continues (the corridor, as wide as itself), not to the room whose
+    # opening is as wide as the corridor.
+    assert _holds(rm, m, slice(40, 54), slice(2, 302), "corridor")
+    assert _holds(rm, m, slice(56, 106), slice(150, 200), "room")
+
+
+def test_a_rooms_tag_leaves_a_narrower_corridor_leaving_it_at_full_width():
+    # 0.1 m/px: a 3 x 6 m room; from its side a corridor 2 m wide and 15 m long, which
+    # the room's region holds up to jambs narrowing it to 1.4 m, 5.8 m from the room.
+    img = np.zeros((64, 184), np.uint8)
+    img[2:62, 2:32] = 255
+    img[22:42, 32:182] = 255
+    img[22:25, 90:93] = img[39:42, 90:93] = 0
+    m = from_image(img, resolution=0.1)
+    top = m.height * 0.1
+    rm = build_room_map(m, [("room", 1.0, top - 1.0), ("corridor", 16.0, top - 3.2)])
+    # The corridor is no floor alike the room's where its tag stands (it keeps 2/3 of
+    # the room's clearance), nor as wide: the room's tag leaves it to the corridor's.
+    assert _holds(rm, m, slice(22, 42), slice(40, 182), "corridor")
+    assert _holds(rm, m, slice(2, 62), slice(2, 32), "room")
+
+
 # ----------------------------------------------------------------- adding one tag
 def test_adding_a_tag_equals_a_full_rebuild_without_doors():
     m = _plan("lab_ipa")
