@@ -290,3 +290,17 @@ def test_come_here_without_anyone_seen_says_so(office):
 def test_the_distance_a_move_says(said, m):
     from semmap.nearby import metres
     assert metres(said) == pytest.approx(m)
+
+
+def test_a_clarification_names_doors_by_their_rooms_and_takes_an_ordinal_or_a_place(office):
+    replies, s = _talk(office, ["go to the door", "the one between the corridor and the bathroom",
+                                "go to the desk", "the last one", "how big is the lab?", "which is the biggest room?"])
+    door5 = s.kb.query_one(term("door_between", Var("D"), "corridor", "bathroom"))["D"]
+    at = (s.sim.x, s.sim.y)
+    s.kb.close()
+    assert "the one between the corridor and the bathroom" in replies[1] and "door1" not in replies[1]
+    assert replies[2].startswith("I am at the door") and door5 == "door5"
+    assert replies[3].startswith("Which desk: ") and replies[4].startswith("I am at the desk")
+    assert "the one in the professor office" in replies[3] and s.sm.area_of(*at) == "professorOffice"
+    assert replies[5].startswith("The lab has about ") and replies[5].endswith(" m² of floor (its cells in the cell map).")
+    assert replies[6].startswith("The biggest room is the ")
