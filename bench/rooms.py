@@ -12,8 +12,9 @@ a seeded random free point with >= 0.3 m clearance (``random``), run ``build_roo
 and, as the baseline in the same run, on the same map, tags and door lines, the earlier
 method (``method="watershed"``: a watershed of the clearance from the tags' pixels).
 Prints recall and precision as ../shared/data/README.md defines them, per map and
-averaged per split (development / held-out), with the time per map, then one JSON line
-of all figures.
+averaged per split (development / held-out) and over all maps (each condition against
+the old method, figure by figure, and issue 12's goals), with the time per map, then one
+JSON line of all figures.
 
 Usage: ``python bench/rooms.py [--split all|dev|held-out] [--tags centre random]
 [--maps NAME ...] [--no-furniture]``
@@ -224,12 +225,12 @@ def summarise(results: dict) -> dict:
     print()
     print(f"{'averages':22s} {'maps':>4s} {'tags':6s} {'doors':7s} {'recall':>7s} {'prec':>7s} "
           f"{'F1':>7s} {'ms':>6s} | {'old rec':>7s} {'old prc':>7s} {'old F1':>7s} {'old ms':>6s} | {'ceil':>6s}")
-    for split in ("dev", "held-out"):
+    for split in ("dev", "held-out", "all"):
         for var, label in (("", "plain"), ("_furnitures", "furnitures")):
             for place in ("centre", "random"):
                 for cond in ("doors", "nodoors"):
                     rows = [v for k, v in results.items()
-                            if k.endswith(f"/{place}/{cond}") and v["split"] == split
+                            if k.endswith(f"/{place}/{cond}") and split in (v["split"], "all")
                             and k.split("/")[0].endswith("_furnitures") == bool(var)]
                     if not rows:
                         continue
@@ -245,12 +246,38 @@ def summarise(results: dict) -> dict:
                           f"{avg['old_recall']:7.1%} {avg['old_precision']:7.1%} {avg['old_f1']:7.2%} "
                           f"{avg['old_ms']:6.0f} | {avg['recall_ceiling']:6.1%}")
     verdict = {"better": 0, "equal": 0, "worse": 0}
-    for avg in summary.values():
+    splits = {k: v for k, v in summary.items() if not k.startswith("all/")}
+    for avg in splits.values():
         d = round(avg["f1"] - avg["old_f1"], 4)  # 0.01 point: equal
         verdict["better" if d > 0 else "worse" if d < 0 else "equal"] += 1
-    print(f"F1 (per map, averaged) new against old over the {len(summary)} conditions: "
+    print(f"F1 (per map, averaged) new against old over the {len(splits)} split rows: "
           f"{verdict['better']} better, {verdict['equal']} equal, {verdict['worse']} worse")
     summary["f1_verdict"] = verdict
+    # Each condition (plan kind x tags x doors) over every map of the run: new against old,
+    # figure by figure (a difference under 0.01 point is equal)
+    conditions = {k[len("all/"):]: v for k, v in summary.items() if k.startswith("all/")}
+    if conditions:
+        per = {}
+        for name, avg in conditions.items():
+            per[name] = {f: ("better" if d > 0 else "worse" if d < 0 else "equal")
+                         for f in ("recall", "precision", "f1")
+                         for d in [round(avg[f] - avg[f"old_{f}"], 4)]}
+        counts = {f: {v: sum(p[f] == v for p in per.values()) for v in ("better", "equal", "worse")}
+                  for f in ("recall", "precision", "f1")}
+        print("each condition over all maps, new against old: " + "; ".join(
+            f"{f} {c['better']} better, {c['equal']} equal, {c['worse']} worse" for f, c in counts.items()))
+        for name, p in per.items():
+            if "worse" in p.values():
+                print(f"  worse on {name}: " + ", ".join(f for f, v in p.items() if v == "worse"))
+        summary["condition_verdict"] = {"per_condition": per, "counts": counts}
+        goals = {"plain/random/nodoors": (0.97, 0.97), "furnitures/random/nodoors": (0.92, 0.95)}
+        met = {k: bool(conditions[k]["recall"] >= r and conditions[k]["precision"] >= q)
+               for k, (r, q) in goals.items() if k in conditions}
+        for k, ok in met.items():
+            c = conditions[k]
+            print(f"issue 12 goal on all maps, {k}: recall {c['recall']:.2%} precision {c['precision']:.2%} "
+                  f"(goal {goals[k][0]:.0%} / {goals[k][1]:.0%}): {'met' if ok else 'not met'}")
+        summary["goals_all_maps"] = met
     return summary
 
 
