@@ -317,6 +317,12 @@ class Dialogue:
                 said.append(ans.reply)
                 actions.append(g.action.value)
                 continue
+            carry_out = getattr(self.executor, "carry_out", None)  # what the executor drives itself
+            done = carry_out(frame) if carry_out is not None else None
+            if done is not None:
+                said.append(done[1])
+                actions.append(done[0])
+                continue
             try:
                 g = ground(self.kb, frame)
             except SemmapError as exc:

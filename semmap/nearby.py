@@ -1,10 +1,11 @@
-"""Short moves the robot makes on the spot: "move forward two metres", "come here".
+"""Short moves the robot makes on the spot: "move forward two metres", "come here", "go back".
 
 A MOTION frame with a DIRECTION (and maybe a DISTANCE) but no GOAL ("go back 1 m", "move
 left a bit") drives the simulated robot that far in that direction, in a straight line,
 stopping short of anything in the way (never into a wall); "come here" / "come to me"
 drives to the person the robot can see, stopping about :data:`BESIDE_M` from them. Both
-report what was really driven (the session writes the new ``robot_pose/1`` after the turn).
+report what was really driven; "go back" / "come back" (no distance) returns to where
+the last drive started (the session writes the new ``robot_pose/1`` after the turn).
 
 Examples:
     >>> metres("two meters"), metres("1.5 m"), metres("half a metre"), metres("a bit"), metres("")
@@ -24,7 +25,8 @@ from kb.grounding import normalise_phrase
 from mapping.planning import NoRouteError
 from sim.robot import SimError
 
-__all__ = ["BESIDE_M", "DEFAULT_M", "metres", "is_short_move", "is_come_here", "move", "come_here"]
+__all__ = ["BESIDE_M", "DEFAULT_M", "metres", "is_short_move", "is_come_here", "is_going_back", "move", "come_here",
+           "go_back"]
 
 DEFAULT_M = 1.0
 """How far a move goes when no distance is said ("move forward")."""
@@ -39,7 +41,9 @@ _UNITS = {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0, "c
           "centimetres": 0.01, "foot": 0.3048, "feet": 0.3048, "ft": 0.3048, "step": 0.5, "steps": 0.5,
           "yard": 0.9144, "yards": 0.9144}
 _LITTLE = {"bit", "little", "tad", "touch"}
-_HERE = {"here", "over here", "me", "to me", "closer", "nearer", "back here"}
+_HERE = {"here", "over here", "me", "to me", "closer", "nearer", "back here", "back to me"}
+_WHERE_YOU_WERE = re.compile(r"(?:back\s+)?(?:to\s+)?(?:where\s+you\s+(?:were|came\s+from|started)|"
+                             r"the\s+way\s+you\s+came|your\s+last\s+(?:place|position|spot))")
 
 
 def metres(distance: str | None) -> float:
@@ -64,7 +68,35 @@ def metres(distance: str | None) -> float:
 def is_short_move(frame: Frame) -> bool:
     """A MOTION with a direction or a distance and nowhere to go to ("move forward 2 m")."""
     return frame.name is FrameName.MOTION and frame.get("GOAL") is None and \
-        bool(frame.get("DIRECTION") or frame.get("DISTANCE")) and not frame.question
+        bool(frame.get("DIRECTION") or frame.get("DISTANCE")) and not frame.question and not is_going_back(frame)
+
+
+def is_going_back(frame: Frame) -> bool:
+    """"go back", "come back", "go back to where you were": back to where the last drive
+    started (with a distance, or "move back", it is a move backwards instead)."""
+    if frame.name is not FrameName.MOTION or frame.question:
+        return False
+    goal = " ".join((frame.get("GOAL") or "").lower().split())
+    if goal:
+        return bool(_WHERE_YOU_WERE.fullmatch(goal))
+    return (frame.get("DIRECTION") or "").lower().strip() == "back" and not frame.get("DISTANCE") and \
+        (frame.lexical_unit or "").lower() in ("go", "come", "get back", "head", "return", "drive")
+
+
+def go_back(session: Any) -> str:
+    """Drive back to where the last drive started."""
+    sim = session.sim
+    last = sim.routes[-1] if sim.routes else None
+    if last is None or not last.waypoints:
+        return "I have not driven anywhere yet: tell me where to go."
+    x, y, theta = last.waypoints[0].pose
+    if math.hypot(x - sim.x, y - sim.y) < 0.1:
+        return "I am where I was already."
+    try:
+        route = sim.go_to((x, y, theta))
+    except (NoRouteError, SimError) as exc:
+        return f"I cannot go back: {exc}."
+    return f"I am back where I was ({route.length:.1f} m)."
 
 
 def is_come_here(frame: Frame) -> bool:

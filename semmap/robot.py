@@ -49,7 +49,7 @@ from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
 from semmap.mentions import Mentions
-from semmap.nearby import come_here, is_come_here, is_short_move, move
+from semmap.nearby import come_here, go_back, is_come_here, is_going_back, is_short_move, move
 from semmap.questions import about_the_map
 from semmap.placego import drive_over_places, with_place_route
 from semmap.pnpexec import SAYS, after_action, look_for_person, person_lost, preempted, schedule
@@ -218,6 +218,17 @@ class RobotExecutor:
 
     def go_to(self, target: str, pose: Compound | None) -> str:
         return self.session.command(Condition.GO_TO_PLACE, target=target, pose=pose)
+
+    def carry_out(self, frame: Frame) -> tuple[str, str] | None:
+        """(action, reply) for a frame the robot drives itself (semmap/nearby.py): a short move,
+        "come here", "go back"; None for any other frame."""
+        if is_come_here(frame):
+            return "GO_TO", come_here(self.session)
+        if is_going_back(frame):
+            return "GO_TO", go_back(self.session)
+        if is_short_move(frame):
+            return "MOVE", move(self.session, frame)
+        return None
 
     def follow(self) -> str:
         return self.session.command(Condition.FOLLOW_ME)
@@ -742,10 +753,9 @@ class RobotSession:
         for one the dialogue handles."""
         if f.name is FrameName.CATEGORIZATION:
             return self._categorize(text, f)
-        if is_come_here(f):
-            return Turn(text, (f,), (), "GO_TO", come_here(self))
-        if is_short_move(f):
-            return Turn(text, (f,), (), "MOVE", move(self, f))  # "move forward two metres": driven, not just said
+        done = self.dialogue.executor.carry_out(f)
+        if done is not None:  # "move forward two metres", "come here", "go back": driven, not just said
+            return Turn(text, (f,), (), done[0], done[1])
         if f.name in (FrameName.MOTION, FrameName.ARRIVING, FrameName.INSPECTING) or leads_the_speaker(f):
             g = ground(self.kb, f)
             if not g.grounded and not g.candidates and g.action in (GAction.GO_TO, GAction.INSPECT) \

@@ -304,3 +304,17 @@ def test_a_clarification_names_doors_by_their_rooms_and_takes_an_ordinal_or_a_pl
     assert "the one in the professor office" in replies[3] and s.sm.area_of(*at) == "professorOffice"
     assert replies[5].startswith("The lab has about ") and replies[5].endswith(" m² of floor (its cells in the cell map).")
     assert replies[6].startswith("The biggest room is the ")
+
+
+def test_go_back_returns_to_where_the_last_drive_started_and_move_back_reverses(office):
+    _, s = _talk(office, [])
+    start = (s.sim.x, s.sim.y)
+    assert s.handle("go back").reply.startswith("I have not driven anywhere yet")
+    replies = [s.handle(t).reply for t in ("go to the meeting room and then come back",)]
+    back = (s.sim.x, s.sim.y)
+    assert replies[0].startswith("I am in the meeting room") and "I am back where I was" in replies[0]
+    assert math.dist(start, back) < 0.1
+    reply = s.handle("move back").reply  # a move backwards, not a return: the heading is kept
+    moved = math.dist(back, (s.sim.x, s.sim.y))
+    s.kb.close()
+    assert (reply.startswith("I moved back") and moved > 0.04) or (reply.startswith("I cannot move back") and moved == 0)
