@@ -21,6 +21,14 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from kb.errors import KBError
+
+_MAX_DIGITS = 4300
+"""The longest integer an answer may hold (Python's default limit on int(str))."""
+
+
+def _too_long(digits: int) -> KBError:
+    return KBError(f"an answer holds an integer of {digits} digits, more than the {_MAX_DIGITS} semmap reads "
+                   "back: ask for part of it (e.g. its digits with number_codes/2 and length/2) instead")
 from kb.terms import Compound, String, Var, to_text
 
 __all__ = ["Engine", "ENGINE", "PrologException", "get_engine"]
@@ -283,7 +291,10 @@ class Engine:
         if kind == _PL_INTEGER:
             if self._get_int64(t, byref(self._int)):
                 return self._int.value
-            return int(self.write(t))
+            digits = self.write(t)
+            if len(digits.lstrip("-")) > _MAX_DIGITS:
+                raise _too_long(len(digits.lstrip("-")))
+            return int(digits)
         if kind == _PL_TERM:
             # Flat compounds of numbers and plain atoms (poses, sizes, the bulk of
             # answers) are read from their canonical text in one C call; anything
@@ -433,7 +444,13 @@ class Engine:
             if (goal.functor, n) in _CONTROL:
                 return None
             pred = self.predicate(mod, goal.functor, n)
-        result = self._fast.query(mod, pred, goal.args, -1 if limit is None else limit)
+        try:
+            result = self._fast.query(mod, pred, goal.args, -1 if limit is None else limit)
+        except ValueError as exc:  # the C path reads a big integer with int(str): Python's digit limit
+            m = re.search(r"value has (\d+) digits", str(exc))
+            if m is None:
+                raise
+            raise _too_long(int(m.group(1))) from None
         if type(result) is tuple:
             raise PrologException(result[1].replace("'$c_call_prolog'/0: ", ""), result[2])
         return result

@@ -75,3 +75,18 @@ def test_both_paths_share_variables_and_raise_the_same_error(kb):
             both_paths(lambda: kb.query(term("atom_length", Var("X"), 1)))
         messages.append(e.value.prolog_message)
     assert "not sufficiently instantiated" in messages[0]
+
+
+def test_an_integer_too_long_to_read_back_is_one_clear_error_on_both_paths(kb):
+    big = Compound("is", (Var("X"), Compound("**", (2, 20000))))  # 6,021 digits
+    for fast in (True, False):
+        engine = get_engine()
+        saved = engine._fast
+        try:
+            if not fast:
+                engine._fast = None
+            with pytest.raises(KBError, match="an answer holds an integer of 6021 digits"):
+                kb.query(big)
+        finally:
+            engine._fast = saved
+    assert kb.query(Compound("is", (Var("X"), Compound("**", (2, 200)))))[0]["X"] == 2 ** 200
