@@ -185,7 +185,12 @@ def build_grammar(text: str) -> Lark:
                 return loaded
     except Exception:  # noqa: BLE001 - a missing, damaged or foreign cache file: build anew
         pass
-    built = Lark(text, **_LARK_OPTIONS)
+    try:
+        built = Lark(text, **_LARK_OPTIONS)
+    except UnexpectedInput as exc:
+        # a mistake in a .lark file, not in what the user said: never let the parse loop take it
+        # for an utterance this grammar set does not accept
+        raise RuntimeError(f"a grammar file does not read as a Lark grammar: {exc}") from None
     tmp = None
     try:
         folder.mkdir(parents=True, exist_ok=True, mode=0o700)

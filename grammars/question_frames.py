@@ -242,7 +242,9 @@ class QuestionFrames(FrameBuilder):
         if not source and len(between) == 2 and "between" in self.span(meta.start_pos, meta.end_pos).lower():
             # "the distance between the lab and the bathroom": from the first to the second
             source, goal = "from " + between[0], between[1]
-        return self._q(FrameName.DISTANCE, [("GOAL", goal), ("SOURCE", source)], "how far")
+        said = self.span(meta.start_pos, meta.end_pos).lower().split()
+        timed = said[:2] in (["how", "long"], ["how", "much"]) and "take" in said  # the time it takes, not the metres
+        return self._q(FrameName.DISTANCE, [("GOAL", goal), ("SOURCE", source)], "how long" if timed else "how far")
 
     @v_args(meta=True)
     def way_q(self, meta: Any, children: list) -> list[Frame]:

@@ -49,6 +49,8 @@ __all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_
 FACT_FRAMES = frozenset({FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE})
 #: how close one object must be to another to be "near" it (metres, same area)
 NEAR_METRES = 2.0
+DRIVE_SPEED_MS = 0.5
+"""The robot's driving speed for "how long does it take ...?" (the simulated robot's, sim.robot.SimRobot)."""
 
 #: source, target -> a route with ``length`` (metres) and ``waypoints``; source None: the robot
 Router = Callable[[Any, Any], Any]
@@ -927,8 +929,22 @@ def _distance(kb: Any, frame: Frame, routes: Router | None) -> Answer:
                 term("position", target, Var("To")))
     route = _route(kb, frame, routes, target, source)
     start = "me" if source is None else _the(kb, source)
+    if frame.lexical_unit == "how long":  # "how long does it take to get to the lab?"
+        seconds = route.length / DRIVE_SPEED_MS
+        return Answer(frame, f"About {_duration(seconds)}: {_the(kb, target)} is {route.length:.1f} m from {start} "
+                             f"along the route I would take, at my {DRIVE_SPEED_MS:g} m/s.", goal)
     return Answer(frame, f"{_cap(_the(kb, target))} is {route.length:.1f} m from {start} along the route I would take.",
                   goal)
+
+
+def _duration(seconds: float) -> str:
+    """"40 seconds", "2 minutes", "1 minute 30 seconds"."""
+    s = int(round(seconds))
+    if s < 60:
+        return f"{s} second{'s' if s != 1 else ''}"
+    m, s = divmod(s, 60)
+    tail = f" {s} second{'s' if s != 1 else ''}" if s else ""
+    return f"{m} minute{'s' if m != 1 else ''}{tail}"
 
 
 def _way(kb: Any, frame: Frame, routes: Router | None) -> Answer:

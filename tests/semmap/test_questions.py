@@ -295,3 +295,16 @@ def test_are_you_in_a_room_answers_from_the_robot_pose(sessions):
 ])
 def test_whether_two_rooms_connect_is_answered_from_their_doors(sessions, text, start):
     assert sessions["office"].handle(text).reply.startswith(start)
+
+
+@pytest.mark.parametrize("text", ["how long does it take to get to the lab?",
+                                  "how much time would it take you to drive to the lab",
+                                  "how long will it take to reach the lab"])
+def test_how_long_it_takes_is_the_route_length_at_the_robot_speed(sessions, text):
+    s = sessions["office"]
+    far = s.handle("how far is the lab?").reply  # "The lab is N m from me along the route I would take."
+    metres = float(far.split(" is ")[1].split(" m ")[0])
+    reply = s.handle(text).reply
+    seconds = round(metres / 0.5)
+    assert reply.startswith("About ") and f"{metres:.1f} m from me" in reply and "at my 0.5 m/s" in reply
+    assert (f"{seconds} second" in reply) if seconds < 60 else ("minute" in reply)
