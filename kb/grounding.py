@@ -626,7 +626,7 @@ def _resolve(kb: Any, frame: Frame, action: Action, element: str, *, need_pose: 
     if hint:
         question = f"I don't know any {words} here; {hint}: which one?"
     else:
-        question = f"I don't know the {words}: {where} is it?"
+        question = f"I don't know the {words}: {where} {'are they' if _singular(words) != words else 'is it'}?"
     return Grounding(frame, action, question=question, element=element)
 
 
@@ -673,6 +673,12 @@ def ground(kb: Any, frame: Frame) -> Grounding:
         if frame.get(element) is None:
             return Grounding(frame, action, question="What should I look for?", element=element)
         phrase = frame.get(element) or ""
+        words = normalise_phrase(phrase)
+        if action is Action.LOCATE and not frame.get("GROUND") and words and _singular(words) != words:
+            found = ground_phrase(kb, phrase)  # "find the stools": every one of them, not "which stools?"
+            if len(found.symbols) > 1:
+                refs = tuple(_referent(kb, element, phrase, s, found.cls) for s in found.symbols)
+                return Grounding(frame, action, refs, term("position", Var("X"), Var("Pose")))
         if action is Action.LOCATE and frame.get("GROUND"):
             # "find the printer in the lab": the ground is a relative area
             frame_for = Frame(frame.name, ((element, f"{phrase} {frame.get('GROUND')}"),), frame.lexical_unit,

@@ -365,6 +365,12 @@ class Dialogue:
             state = g.frame.get("DESIRED_STATE")
             what = f" whether it {state}" if state else ""
             return ex.go_to(self._the(r), r.pose).rstrip(".") + f" to check{what}."
+        if a is Action.LOCATE and len(g.referents) > 1:  # "find the stools"
+            where = sorted({self._name(r.area) for r in g.referents if r.area})
+            xy = [_xy(r.pose).replace(" at ", "", 1) for r in g.referents if r.pose is not None]
+            at = ", ".join(xy[:-1]) + " and " + xy[-1] if len(xy) > 1 else "".join(xy)
+            room = f" in {' and '.join(where)}" if where else ""
+            return f"The {normalise_phrase(g.referents[0].phrase)} are{room}: at {at}."
         if a is Action.LOCATE:
             r = g.referents[0]
             where = f"in {self._name(r.area)}" if r.area else ""
@@ -404,6 +410,19 @@ class Dialogue:
         return self._name(r.symbol) if r.symbol else normalise_phrase(r.phrase)
 
     # -- answers to a question
+    def is_new_command(self, text: str) -> bool:
+        """Whether ``text``, said while a question is pending, is no answer to it but a new
+        command ("check the fridge" after "Which window: ...?"): the caller drops the question
+        and handles the command as any other (the robot session carries it out itself)."""
+        if self.pending is None:
+            return False
+        try:
+            frames = self.parser.parse(text, Context.CONFIRMATION)
+        except ParseError:
+            return False
+        answer = frames[0] if frames and frames[0].name is FrameName.CONFIRMATION else None
+        return answer is None and bool(frames) and self._choose(self.pending.grounding, text, None) is None
+
     def _answer(self, text: str) -> Turn:
         pending = self.pending
         assert pending is not None

@@ -61,6 +61,8 @@ _ROBOT_PLACE = re.compile(r"^(?:your|the\s+robot'?s)\s+(?:current\s+|exact\s+)?(
                          re.IGNORECASE)
 #: the speaker: "where am I?"
 _SPEAKER = {"i", "me", "we", "us", "myself"}
+_PEOPLE = {"anyone", "anybody", "someone", "somebody", "everyone", "everybody", "people", "person", "nobody",
+           "no one", "anyone there", "somebody there"}
 _EVERYWHERE = {"", "building", "house", "home", "map", "world", "flat", "apartment", "here", "place",
                "whole building", "whole house", "there", "whole place", "whole map", "your map"}
 #: what a whole map may be called when no area of it has that name
@@ -481,6 +483,8 @@ def _is_it_there(kb: Any, frame: Frame) -> Answer:
     words = normalise_phrase(theme)
     loc = frame.get("LOCATION") or ""
     near = loc.lower().startswith(_NEAR_WORDS)
+    if words in _PEOPLE:  # "is anyone in the kitchen?"
+        return Answer(frame, "I cannot tell: I keep things and places in the map, not people.")
     place = _symbol(kb, frame, "LOCATION")
     if words in _SPEAKER:
         return _locating(kb, replace(frame, elements=(("SOUGHT_ENTITY", words),)), None)  # as "where am I?"

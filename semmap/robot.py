@@ -725,7 +725,9 @@ class RobotSession:
         elif self.run.in_state(State.TAGGING):
             pass
         if self.dialogue.pending is not None:
-            return self._prefixed(lead, self.dialogue.handle(text))
+            if not self.dialogue.is_new_command(text):
+                return self._prefixed(lead, self.dialogue.handle(text))
+            self.dialogue.pending = None  # a new command instead of the answer: the question is dropped
         m = _MOVED.match(text)
         if m:
             return self._prefixed(lead, self._moved(text, m.group("theme"), m.group("loc")))

@@ -308,3 +308,10 @@ def test_how_long_it_takes_is_the_route_length_at_the_robot_speed(sessions, text
     seconds = round(metres / 0.5)
     assert reply.startswith("About ") and f"{metres:.1f} m from me" in reply and "at my 0.5 m/s" in reply
     assert (f"{seconds} second" in reply) if seconds < 60 else ("minute" in reply)
+
+
+def test_find_the_plural_lists_every_one_and_people_are_not_in_the_map(sessions):
+    s = sessions["home"]
+    assert s.handle("search for the stools").reply.startswith("The stools are in the kitchen: at (")
+    assert s.handle("is anyone in the kitchen?").reply == "I cannot tell: I keep things and places in the map, not people."
+    assert s.handle("where did i leave my unicorns").reply.endswith("where are they?")

@@ -318,3 +318,12 @@ def test_go_back_returns_to_where_the_last_drive_started_and_move_back_reverses(
     moved = math.dist(back, (s.sim.x, s.sim.y))
     s.kb.close()
     assert (reply.startswith("I moved back") and moved > 0.04) or (reply.startswith("I cannot move back") and moved == 0)
+
+
+def test_show_me_a_place_leads_there_and_a_new_command_drops_a_pending_question(office):
+    replies, s = _talk(office, ["show me the lab", "go to the door", "check whether the window in the corridor is open"])
+    s.kb.close()
+    assert replies[1].startswith("Come with me. I am in the lab")
+    assert replies[2].startswith("Which door:")
+    # the robot carries the new command out itself (it drives, then answers from the KB), not the dialogue's report
+    assert replies[3].startswith("I am at the window") and replies[3].endswith("The window is closed.")
