@@ -200,6 +200,8 @@ def parse_value(key: PropertyKey, text: str) -> Any:
         (0.9, 0.05, 2.1)
         >>> parse_value(PropertyKey.TYPICAL_LOCATION, "PrinterArea, Office")
         ('Office', 'PrinterArea')
+        >>> parse_value(PropertyKey.TYPICAL_LOCATION, "kitchen, printer area")
+        ('Kitchen', 'PrinterArea')
     """
     text = text.strip()
     kind = key.kind
@@ -225,8 +227,19 @@ def parse_value(key: PropertyKey, text: str) -> Any:
         if len(numbers) != 3:
             raise OntologyError(f"size takes three numbers (width, depth, height in metres) such as 0.9,0.05,2.1, got {text!r}")
         return check_value(key, numbers)
-    names = [p.strip() for p in text.split(",") if p.strip()]
+    # "kitchen, printer area" as a person types it: the class names Kitchen, PrinterArea
+    names = [_camel(p) for p in text.split(",") if p.strip()]
     return check_value(key, names)
+
+
+def _camel(words: str) -> str:
+    """"printer area" -> "PrinterArea"; a name already in UpperCamelCase is kept."""
+    parts = words.split()
+    if len(parts) == 1 and _CLASS_RE.fullmatch(parts[0]):
+        return parts[0]
+    if parts and all(re.fullmatch(r"[A-Za-z][A-Za-z0-9]*", w) for w in parts):
+        return "".join(w[:1].upper() + w[1:] for w in parts)
+    return words.strip()
 
 
 def value_to_prolog(key: PropertyKey, value: Any) -> list:

@@ -46,3 +46,10 @@ def test_typical_location_is_a_sorted_set_of_class_names():
 def test_size_text_round_trips(size):
     text = value_to_text(PropertyKey.SIZE, size)
     assert parse_value(PropertyKey.SIZE, text) == size
+
+
+def test_a_typical_location_may_be_typed_as_words():
+    assert parse_value(PropertyKey.TYPICAL_LOCATION, "kitchen, printer area") == ("Kitchen", "PrinterArea")
+    assert parse_value(PropertyKey.TYPICAL_LOCATION, "PrinterArea") == ("PrinterArea",)
+    with pytest.raises(OntologyError):
+        parse_value(PropertyKey.TYPICAL_LOCATION, "kitchen; drop")
