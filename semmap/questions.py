@@ -801,6 +801,9 @@ def _type(kb: Any, frame: Frame) -> Answer:
     phrase = frame.get("ITEM") or ""
     if _ROBOT_PLACE.match(phrase.strip()):
         return _robot_where(kb, frame)
+    if normalise_phrase(PLACE_WORD.split(phrase, maxsplit=1)[0]) in _UNKEPT:
+        # "what's the temperature in the kitchen?": a quantity the map does not keep, of a place
+        return Answer(frame, f"I don't know {' '.join(phrase.split())}: {_NOT_KEPT}.")
     if normalise_phrase(phrase).split()[:1] in (["nearest"], ["closest"], ["biggest"], ["largest"], ["smallest"]):
         # "what is the closest room to you?", "the biggest room": which one it is, not what kind of thing
         s = _symbol(kb, frame, "ITEM")

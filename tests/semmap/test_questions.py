@@ -315,3 +315,8 @@ def test_find_the_plural_lists_every_one_and_people_are_not_in_the_map(sessions)
     assert s.handle("search for the stools").reply.startswith("The stools are in the kitchen: at (")
     assert s.handle("is anyone in the kitchen?").reply == "I cannot tell: I keep things and places in the map, not people."
     assert s.handle("where did i leave my unicorns").reply.endswith("where are they?")
+
+
+def test_a_quantity_the_map_does_not_keep_is_said_so_also_of_a_place(sessions):
+    reply = sessions["home"].handle("what's the temperature in the kitchen?").reply
+    assert reply == "I don't know the temperature in the kitchen: the map keeps sizes, colours, materials and states, not that."
