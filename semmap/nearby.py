@@ -1,4 +1,5 @@
-"""Short moves the robot makes on the spot: "move forward two metres", "come here", "go back".
+"""Short moves the robot makes on the spot: "move forward two metres", "come here", "go back",
+"leave the lab".
 
 A MOTION frame with a DIRECTION (and maybe a DISTANCE) but no GOAL ("go back 1 m", "move
 left a bit") drives the simulated robot that far in that direction, in a straight line,
@@ -21,12 +22,13 @@ import re
 from typing import Any
 
 from grammars.frames import Frame, FrameName
-from kb.grounding import normalise_phrase
+from kb.grounding import ground_phrase, name_of, normalise_phrase
+from kb.terms import Compound, Var, term
 from mapping.planning import NoRouteError
 from sim.robot import SimError
 
-__all__ = ["BESIDE_M", "DEFAULT_M", "metres", "is_short_move", "is_come_here", "is_going_back", "move", "come_here",
-           "go_back"]
+__all__ = ["BESIDE_M", "DEFAULT_M", "metres", "is_short_move", "is_come_here", "is_going_back", "is_leaving", "move",
+           "come_here", "go_back", "leave"]
 
 DEFAULT_M = 1.0
 """How far a move goes when no distance is said ("move forward")."""
@@ -81,6 +83,47 @@ def is_going_back(frame: Frame) -> bool:
         return bool(_WHERE_YOU_WERE.fullmatch(goal))
     return (frame.get("DIRECTION") or "").lower().strip() == "back" and not frame.get("DISTANCE") and \
         (frame.lexical_unit or "").lower() in ("go", "come", "get back", "head", "return", "drive")
+
+
+def is_leaving(frame: Frame) -> bool:
+    """"leave the lab", "get out of the kitchen", "exit the room": a SOURCE and nowhere to go to."""
+    return frame.name is FrameName.MOTION and not frame.question and frame.get("GOAL") is None and \
+        bool(frame.get("SOURCE")) and not frame.get("DIRECTION")
+
+
+def leave(session: Any, frame: Frame) -> str:
+    """Out of the area ``frame``'s SOURCE names (or the robot's own, for "the room", "here"),
+    into the neighbour whose door is nearest the robot."""
+    kb, sim = session.kb, session.sim
+    here = session.sm.area_of(sim.x, sim.y)
+    words = normalise_phrase(frame.get("SOURCE") or "")
+    if words in ("", "here", "room", "this room", "area", "this place", "place") or words.startswith("out"):
+        area = here
+    else:
+        found = ground_phrase(kb, words).symbols
+        areas = [a for a in found if kb.ask(term("area", a))]
+        if len(areas) != 1:
+            return f"I don't know which room {frame.get('SOURCE')} is." if not areas else \
+                f"Which one do you mean: {', '.join(name_of(kb, a) for a in areas)}?"
+        area = areas[0]
+    if area is None:
+        return "I am in no room I know, so there is none to leave."
+    if area != here:
+        return f"I am not in the {name_of(kb, area)}: I am in {'the ' + name_of(kb, here) if here else 'no room I know'}."
+    exits = []
+    for a in kb.query(term("door_between", Var("D"), area, Var("B"))):
+        exits.append((a["D"], a["B"]))
+    for a in kb.query(term("door_between", Var("D"), Var("B"), area)):
+        exits.append((a["D"], a["B"]))
+    placed = []
+    for door, room in exits:
+        p = kb.query_one(term("position", door, Var("P")))
+        if p is not None and isinstance(p["P"], Compound):
+            placed.append((math.hypot(float(p["P"].args[0]) - sim.x, float(p["P"].args[1]) - sim.y), room))
+    if not placed:
+        return f"I know no door out of the {name_of(kb, area)}."
+    room = min(placed)[1]
+    return session.go_to(room).reply
 
 
 def go_back(session: Any) -> str:

@@ -49,7 +49,7 @@ from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
 from semmap.dialogue import Dialogue, Turn, with_unknown
 from semmap.mentions import Mentions
-from semmap.nearby import come_here, go_back, is_come_here, is_going_back, is_short_move, move
+from semmap.nearby import come_here, go_back, is_come_here, is_going_back, is_leaving, is_short_move, leave, move
 from semmap.questions import about_the_map
 from semmap.placego import drive_over_places, with_place_route
 from semmap.pnpexec import SAYS, after_action, look_for_person, person_lost, preempted, schedule
@@ -228,6 +228,8 @@ class RobotExecutor:
             return "GO_TO", go_back(self.session)
         if is_short_move(frame):
             return "MOVE", move(self.session, frame)
+        if is_leaving(frame):
+            return "GO_TO", leave(self.session, frame)
         return None
 
     def follow(self) -> str:

@@ -327,3 +327,13 @@ def test_show_me_a_place_leads_there_and_a_new_command_drops_a_pending_question(
     assert replies[2].startswith("Which door:")
     # the robot carries the new command out itself (it drives, then answers from the KB), not the dialogue's report
     assert replies[3].startswith("I am at the window") and replies[3].endswith("The window is closed.")
+
+
+def test_leaving_a_room_drives_through_its_nearest_door_and_a_room_it_is_not_in_is_said(office):
+    replies, s = _talk(office, ["go to the lab", "leave the lab", "exit the room", "goto the meeting room",
+                                "get out of the lab"])
+    s.kb.close()
+    assert replies[2].startswith("I am in the corridor")  # the lab's one door opens on the corridor
+    assert replies[3].startswith("I am in the ") and "corridor" not in replies[3]  # out of the corridor, into a room
+    assert replies[4].startswith("I am in the meeting room")
+    assert replies[5] == "I am not in the lab: I am in the meeting room."
