@@ -24,7 +24,8 @@ Prints, each figure beside its baseline or the paper's:
    them (``doorways()``: each doorway piece of the ``_gt_segmentation`` image becomes a
    line), standing for "the user tagged every door" (paper 000's door tags); every
    configuration gets them except ``paper_only`` and ``default_without_doors`` (the
-   default with no door known, which is also the default less ``door_split``);
+   default with no door known, which is also the default less ``door_split`` and
+   ``door_association``, the two rules that use door lines);
    failing checks counted per check, per plan and seed, and which configurations are at
    least as good as paper-only on every run and every check (summed).  The rules were
    first made on FIRST_DEVELOPMENT_PLANS (Freiburg52_scan, office_a).  By issue 16 the
@@ -45,7 +46,8 @@ generated section of docs/places.md (between its ``bench:places`` markers).  ``-
 runs a small subset (two plans, one seed) for a smoke test.  ``--rules a,b`` adds one
 more configuration: the paper plus the named extra rules.  For development:
 ``--only-ang`` (the ANG checks alone), ``--plans development`` (or plan names) and
-``--configs paper_only,default,...``; ``--write-docs`` refuses them.
+``--configs paper_only,default,...``, and ``--seeds 3,4,5`` (test tours the docs do not report;
+default SEEDS); ``--write-docs`` refuses them.
 
 Run: .venv/bin/python bench/places.py [--write-docs]
 """
@@ -246,7 +248,7 @@ def configurations(extra_rules=None, only=None):
     out["default_without_doors"] = base  # no door lines given (ang_suite): the door_split rule does nothing
     for rule, off in EXTRA_RULES.items():
         if rule == "door_split":
-            continue  # the same as default_without_doors
+            continue  # the same as default_without_doors (door_association alone keeps its own line)
         if rule in DEFAULT_OFF:
             out[f"default_with_{rule}"] = dataclasses.replace(base, **DEFAULT_OFF[rule])
         else:
@@ -528,9 +530,10 @@ def main(argv=None) -> None:
     ap.add_argument("--only-ang", action="store_true", help="only the ANG checks (no classification, speed or localisation; for development)")
     ap.add_argument("--plans", default="", help="'development' (DEVELOPMENT_PLANS), or plan names, comma separated (default: every plan)")
     ap.add_argument("--configs", default="", help="only these configurations, comma separated (e.g. paper_only,default)")
+    ap.add_argument("--seeds", default="", help="test-tour seeds of the ANG checks, comma separated (default: SEEDS = 0,1,2; for development on seeds the docs do not report)")
     args = ap.parse_args(argv)
-    if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick):
-        raise SystemExit("--write-docs needs the whole benchmark: leave out --only-ang, --plans, --configs and --quick")
+    if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick or args.seeds):
+        raise SystemExit("--write-docs needs the whole benchmark: leave out --only-ang, --plans, --configs, --seeds and --quick")
     extra = [r for r in args.rules.split(",") if r]
     unknown = [r for r in extra if r not in EXTRA_RULES]
     if unknown:
@@ -546,7 +549,10 @@ def main(argv=None) -> None:
         if missing:
             raise SystemExit(f"unknown plans {missing}; known: {', '.join(_all_plan_names())}")
     plan_set = plans(names)
-    seeds = SEEDS[:1] if args.quick else SEEDS
+    try:
+        seeds = tuple(int(k) for k in args.seeds.split(",") if k.strip()) or (SEEDS[:1] if args.quick else SEEDS)
+    except ValueError:
+        raise SystemExit(f"--seeds must be whole numbers, comma separated, got {args.seeds!r}") from None
     out: dict = {"synthetic": True, "plans": len(plan_set), "seeds": list(seeds), "development_plans": list(DEVELOPMENT_PLANS),
                  "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "cv_frame_size": "x".join(map(str, CV_SIZE)),
                  "ang_frame_size": "x".join(map(str, ANG_SIZE))}

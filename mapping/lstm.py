@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
+from mapping import placedoors
 from mapping.ang import AugmentedNavigationGraph
 from mapping.placetypes import LstmVertex, PlaceGraphParams
 from perception.places import PlaceError
@@ -97,6 +98,12 @@ class PlaceGraphBuilder:
         self.frame_labels: list[str] = []  # voted label of each processed frame
         self.odometer: list[float] = []  # metres driven up to each processed frame
         self.frame_xy: list[tuple[float, float]] = []  # where the robot was at each processed frame
+        # door_association: the door lines crossed an odd number of times so far (bit mask), and
+        # that mask at each vertex's last frame; a vertex whose mask differs is behind a door.
+        use_doors = self.params.door_association and self.params.door_lines
+        self._doors = placedoors.door_array(self.params.door_lines) if use_doors else np.zeros((0, 2, 2))
+        self._parity = 0
+        self._vertex_parity: list[int] = []
 
     # ------------------------------------------------------------------ input
 
@@ -168,6 +175,8 @@ class PlaceGraphBuilder:
         tied = np.flatnonzero(votes == best)
         voted = int(tied[np.argmax(strength[tied])])
         label = self.classes[voted]
+        if len(self._doors) and self._last_xy is not None:
+            self._parity ^= placedoors.door_parity(self._last_xy, (x, y), self._doors)
 
         self.topological_map.update(x, y, label)
 
@@ -186,7 +195,7 @@ class PlaceGraphBuilder:
         known = False
         if n:
             r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
-            here = r2 <= p.novelty_reach**2
+            here = self._here(r2 <= p.novelty_reach**2)
             known = bool(here.any()) and float(d2[here].min()) <= p.t_lstm**2
         new_vertex = not known and endorsed
         if new_vertex:
@@ -213,6 +222,7 @@ class PlaceGraphBuilder:
         self._previous = v
         if v >= 0:
             self._last_vertex, self._last_vertex_odo = v, odo
+            self._vertex_parity[v] = self._parity
         self.associations.append(v)
         self.frame_labels.append(label)
         self.odometer.append(odo)
@@ -231,7 +241,16 @@ class PlaceGraphBuilder:
         if not n:
             return False
         r2 = np.einsum("ij,ij->i", self._xy[:n] - (x, y), self._xy[:n] - (x, y))
-        return bool(float(r2.min()) <= self.params.t_delta**2)
+        return bool(self._here(r2 <= self.params.t_delta**2).any())
+
+    def _here(self, near: np.ndarray) -> np.ndarray:
+        """``near`` (bool per vertex) less the vertices left behind a door line (``door_association``)."""
+        if not len(self._doors):
+            return near
+        out = near.copy()
+        for i in np.flatnonzero(near).tolist():
+            out[i] = self._vertex_parity[i] == self._parity
+        return out
 
     def _append_vertex(self, x: float, y: float, h: np.ndarray, label: str, frame: int) -> int:
         n = self._n_vertices
@@ -249,6 +268,7 @@ class PlaceGraphBuilder:
         self._hist[n] = h
         self._xy[n] = (x, y)
         self.vertices.append(LstmVertex(n, float(x), float(y), label, frame))
+        self._vertex_parity.append(self._parity)
         self._n_vertices = n + 1
         return n
 
@@ -263,12 +283,24 @@ class PlaceGraphBuilder:
         # ANG edges and places are made of) between rooms that are not adjacent.
         around = prev is not None and prev >= 0 and self.vertices[prev].label == label and r2[prev] <= self.params.assoc_radius**2
         radius = self.params.assoc_radius if around else self.params.t_delta
-        near = np.flatnonzero(r2 <= radius**2)
+        near = np.flatnonzero(self._here(r2 <= radius**2))
         same = [i for i in near.tolist() if self.vertices[i].label == label]
         if not same:
             return -1
         pool = np.asarray(same)
         return int(pool[np.argmin(d2[pool])])
+
+    def _replay_parity(self) -> None:
+        """Recompute the door masks (``door_association``) from the frames' poses, after :meth:`load`."""
+        self._parity = 0
+        self._vertex_parity = [0] * self._n_vertices
+        if not len(self._doors) or len(self.frame_xy) != len(self.associations):
+            return
+        for k, v in enumerate(self.associations):
+            if k:
+                self._parity ^= placedoors.door_parity(self.frame_xy[k - 1], self.frame_xy[k], self._doors)
+            if v >= 0:
+                self._vertex_parity[v] = self._parity
 
     # ------------------------------------------------------------------ output
 
@@ -291,7 +323,8 @@ class PlaceGraphBuilder:
             params=np.asarray([self.params.t_delta, self.params.t_lstm, self.params.window, self.params.assoc_radius, self.params.fence_k, self.params.min_split, self.params.absorb_reach, self.params.burst_travel, float(self.params.temporal),
                                self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min,
                                float(self.params.assoc_gate), float(self.params.interpose), float(self.params.paper_only),
-                               float(self.params.claim_where_covered), float(self.params.absorb_same_label), float(self.params.door_split)]),
+                               float(self.params.claim_where_covered), float(self.params.absorb_same_label), float(self.params.door_split),
+                               float(self.params.door_association)]),
             door_lines=np.asarray(self.params.door_lines, float).reshape(-1, 4),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
@@ -337,11 +370,13 @@ class PlaceGraphBuilder:
                 # Files written before issue 16's safe rules: the margin test everywhere, absorption of any label.
                 covered, same_label = (bool(v) for v in values[15:17]) if len(values) > 16 else (False, True)
                 door_split = bool(values[17]) if len(values) > 17 else PlaceGraphParams.door_split
+                door_association = bool(values[18]) if len(values) > 18 else PlaceGraphParams.door_association
                 doors = tuple(((a, b), (c, d)) for a, b, c, d in z["door_lines"].tolist()) if "door_lines" in z else ()
                 b = cls(classes, PlaceGraphParams(t_delta=t_delta, t_lstm=t_lstm, window=int(window), assoc_radius=radius, fence_k=k, min_split=split,
                                                   absorb_reach=reach, burst_travel=burst, temporal=temporal, novelty_reach=novelty, claim_margin=claim,
                                                   interpose_min=interpose, assoc_gate=gate, interpose=interposition, claim_where_covered=covered,
-                                                  absorb_same_label=same_label, door_lines=doors, door_split=door_split, paper_only=paper))
+                                                  absorb_same_label=same_label, door_lines=doors, door_split=door_split,
+                                                  door_association=door_association, paper_only=paper))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):
                     b._append_vertex(float(x), float(y), np.asarray(h, float), classes[int(lab)], int(fr))
@@ -373,6 +408,7 @@ class PlaceGraphBuilder:
                     b.frame_xy = [(float(x), float(y)) for x, y in z["frame_xy"]]
                 else:  # written before the frame poses: absorption by vertices alone
                     b.frame_xy = []
+                b._replay_parity()
         except (OSError, ValueError, KeyError, IndexError) as exc:
             raise PlaceError(f"{path}: unreadable place graph ({exc})") from None
         return b

@@ -21,7 +21,7 @@ import numpy as np
 
 from mapping.spanning import components, mst_edges
 
-__all__ = ["JAMB", "door_array", "crosses", "door_epochs", "transitions_across", "split_at_doors"]
+__all__ = ["JAMB", "door_array", "crosses", "crossings", "door_parity", "door_epochs", "transitions_across", "split_at_doors"]
 
 
 JAMB = 0.5
@@ -50,7 +50,12 @@ def _side(pts: np.ndarray, doors: np.ndarray) -> np.ndarray:
 
 
 def crosses(p: np.ndarray, q: np.ndarray, doors: np.ndarray) -> np.ndarray:
-    """(k,) bool: whether the segment from p[k] to q[k] crosses some door line.
+    """(k,) bool: whether the segment from p[k] to q[k] crosses some door line (:func:`crossings`)."""
+    return crossings(p, q, doors).any(axis=1)
+
+
+def crossings(p: np.ndarray, q: np.ndarray, doors: np.ndarray) -> np.ndarray:
+    """(k, m) bool: whether the segment from p[k] to q[k] crosses door line m.
 
     It crosses line m when p and q lie on two sides of it (a point on the line
     counts as its right side, so a step onto the line and one off it count once)
@@ -58,7 +63,7 @@ def crosses(p: np.ndarray, q: np.ndarray, doors: np.ndarray) -> np.ndarray:
     """
     p, q = np.asarray(p, float).reshape(-1, 2), np.asarray(q, float).reshape(-1, 2)
     if not len(doors) or not len(p):
-        return np.zeros(len(p), bool)
+        return np.zeros((len(p), len(doors)), bool)
     apart = _side(p, doors) != _side(q, doors)
     c, d = doors[:, 0, :], doors[:, 1, :]
     u = (q - p)[:, None, :]
@@ -67,7 +72,21 @@ def crosses(p: np.ndarray, q: np.ndarray, doors: np.ndarray) -> np.ndarray:
         return u[..., 0] * (e[None, :, 1] - p[:, None, 1]) - u[..., 1] * (e[None, :, 0] - p[:, None, 0])
 
     oc, od = orient(c), orient(d)
-    return (apart & (oc * od <= 0)).any(axis=1)
+    return apart & (oc * od <= 0)
+
+
+def door_parity(p, q, doors: np.ndarray) -> int:
+    """The door lines a step from p to q crosses, as a bit mask (bit m: line m).
+
+    XOR-ed up along a trajectory it gives the lines crossed an odd number of times:
+    two poses with equal masks lie on the same side of every door line crossed in
+    between (the robot came back through each door it went out by).
+    """
+    hit = np.flatnonzero(crossings(p, q, doors)[0]) if len(doors) else ()
+    mask = 0
+    for m in hit:
+        mask |= 1 << int(m)
+    return mask
 
 
 def door_epochs(frame_xy: np.ndarray, doors: np.ndarray) -> np.ndarray:

@@ -95,6 +95,15 @@ class PlaceGraphParams:
             link, no absorption joins two places whose only transitions cross
             a door line, and a place is split at every door line its MST
             crosses -- a place never spans a tagged door.
+        door_association: the ``door_association`` rule (with ``door_lines``): an LSTM
+            vertex the robot has left behind a door line (crossed an odd number of
+            times since its last frame at that vertex: it is in another room now)
+            does not describe where the robot is: it neither makes a frame known
+            (criterion 1), nor takes its association, nor counts as the vertex
+            within ``t_delta`` that the own-margin test needs.  Without it a frame
+            in a small room is associated with a look-alike vertex of its label
+            in the room next door, 2 m away through the wall, and the temporal
+            links make the two rooms one place.
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -119,6 +128,7 @@ class PlaceGraphParams:
     absorb_same_label: bool = False
     door_lines: tuple = ()
     door_split: bool = True
+    door_association: bool = True
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -194,6 +204,7 @@ EXTRA_RULES: dict[str, dict[str, object]] = {
     "gated_association": {"assoc_gate": False},
     "own_margin": {"claim_margin": None},
     "door_split": {"door_split": False},
+    "door_association": {"door_association": False},
 }
 """The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
 
@@ -206,12 +217,15 @@ split; ``ted_floor``: T_ed never below ``min_split``; ``local_novelty``: criteri
 looks only at vertices within ``novelty_reach``; ``gated_association``: see
 ``assoc_gate``; ``own_margin``: criterion (2) also needs the frame's own margin above
 ``claim_margin``; ``door_split``: no temporal link, absorption or place across a door line
-of ``door_lines`` (nothing without door lines).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+of ``door_lines`` (nothing without door lines); ``door_association``: a vertex left behind a door
+line is not where the robot is (novelty, association, own-margin cover; nothing without door
+lines).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
 ``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``,
-``own_margin`` (only where the LSTM has a vertex within T_delta) and ``door_split`` on; :data:`DEFAULT_OFF`
+``own_margin`` (only where the LSTM has a vertex within T_delta), ``door_split`` and
+``door_association`` on; :data:`DEFAULT_OFF`
 lists the two it leaves off."""
 
 
