@@ -74,6 +74,13 @@ class QuestionFrames(FrameBuilder):
     in_wh = where_q
 
     @v_args(meta=True)
+    def moved_q(self, meta: Any, children: list) -> list[Frame]:
+        """"where was the printer before?", "has the printer moved?": LOCATING with lexical unit
+        "where before", answered from the thing's object_history/3."""
+        els = self._elements(children)
+        return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", self._one(els, "SOUGHT_ENTITY"))], "where before")
+
+    @v_args(meta=True)
     def wh_has(self, meta: Any, children: list) -> list[Frame]:
         els = self._elements(children)
         return self._q(FrameName.LOCATING, [("SOUGHT_ENTITY", self._one(els, "SOUGHT_ENTITY"))],

@@ -332,6 +332,8 @@ def _class(kb: Any, phrase: str) -> str | None:
 # ----- the answers, one per frame ----------------------------------------------------
 
 def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    if frame.lexical_unit == "where before":
+        return _where_before(kb, frame)
     phrase = normalise_phrase(frame.get("SOUGHT_ENTITY") or "")
     if phrase in _ROBOT or (frame.get("SOUGHT_ENTITY") or "").lower() in _ROBOT or \
             _ROBOT_PLACE.match((frame.get("SOUGHT_ENTITY") or "").strip()):
@@ -362,6 +364,36 @@ def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     if a is None:
         return Answer(frame, f"I know {_the(kb, s)}, but not which room it is in.", goal)
     return Answer(frame, f"{_cap(_the(kb, s))} is in {_the(kb, a['Area'])}.", goal)
+
+
+def _where_before(kb: Any, frame: Frame) -> Answer:
+    """"where was the printer before?", "has the printer moved?": from object_history/3, the
+    poses a thing had before it was moved (the newest first), with when it was moved."""
+    s = _symbol(kb, frame, "SOUGHT_ENTITY")
+    goal = term("object_history", s, Var("Pose"), Var("Time"))
+    moves = [(float(a["Time"]), a["Pose"]) for a in kb.query(goal)
+             if isinstance(a["Pose"], Compound) and a["Pose"].functor == "pose" and isinstance(a["Time"], (int, float))]
+    the = _the(kb, s)
+    now = _area_of(kb, s)
+    asked_yes_no = (frame.text or "").lower().split()[:1] in (["has"], ["have"], ["was"], ["were"])
+    if not moves:
+        where = f": it is in {_the(kb, now)}" if now else ""
+        no = "No: as far as I know" if asked_yes_no else "As far as I know"
+        return Answer(frame, f"{no}, {the} has not moved since it was put in the map{where}.", goal)
+    t, pose = max(moves)
+    x, y = float(pose.args[0]), float(pose.args[1])
+    before = _area_at(kb, x, y)
+    was = f"in {_the(kb, before)}, at ({x:.1f}, {y:.1f})," if before else f"at ({x:.1f}, {y:.1f}),"
+    when = time.strftime("%H:%M on %d %b %Y", time.localtime(t))
+    more = f"; it has moved {_NUMBERS[len(moves)] if len(moves) < len(_NUMBERS) else len(moves)} times" \
+        if len(moves) > 1 else ""
+    cur = kb.query_one(term("object", s, Var("P"), Var("_Q")))
+    at = cur["P"] if cur and isinstance(cur["P"], Compound) else None
+    here = f" at ({float(at.args[0]):.1f}, {float(at.args[1]):.1f})" if at is not None else ""
+    now_in = (f"; it is now{here}, also in {_the(kb, now)}" if now == before else f"; it is now in {_the(kb, now)}{here}") \
+        if now else ""
+    said = f"{_cap(the)} was {was} until it was moved at {when}{now_in}{more}."
+    return Answer(frame, f"Yes: {said[:1].lower()}{said[1:]}" if asked_yes_no else said, goal)
 
 
 def _robot_where(kb: Any, frame: Frame) -> Answer:

@@ -239,3 +239,13 @@ def test_a_where_question_no_rule_takes_is_never_a_statement_about_where(kb):
     assert f.question and f.name.value == "LOCATING"
     (f,) = parse("what is the distance from the lab to the office")
     assert (f.name.value, f.get("SOURCE"), f.get("GOAL")) == ("DISTANCE", "from the lab", "to the office")
+
+
+def test_where_a_thing_was_before_is_read_from_its_history(kb):
+    d = Dialogue(kb)
+    assert d.handle("has printer1 moved?").reply.startswith("No: as far as I know, the printer")
+    kb.assert_(term("object_history", "printer1", term("pose", 1.0, 1.2, 0.0), 1797552203.0))
+    reply = d.handle("where was printer1 before?").reply
+    assert reply.startswith("The printer") and "was at (1.0, 1.2), until it was moved at " in reply  # no cells: no room
+    assert "it is now in the lab at (8.5, 1.5)" in reply
+    assert d.handle("has printer1 moved?").reply.startswith("Yes: the printer")
