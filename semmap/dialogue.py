@@ -37,7 +37,7 @@ from grammars.frames import ROBOT_FRAMES, Frame, FrameName, ParseError
 from grammars.parser import Context, Parser, default_parser
 from kb.errors import SemmapError
 from kb.grounding import (Action, Grounding, Referent, ground, ground_phrase, leads_the_speaker, normalise_phrase,
-                          says_nothing)
+                          says_nothing, singular)
 from kb.terms import Compound
 from semmap.mentions import Mentions
 from semmap.question_fallback import Guess, guess, understood
@@ -386,7 +386,14 @@ class Dialogue:
                 if self.kb.ask(Compound("located_in", (theme.symbol, loc.symbol))):
                     return f"Yes, I know: {self._the(theme)} is in {self._the(loc)}."
                 if theme.area:
-                    return f"As far as I know, {self._the(theme)} is in {self._name(theme.area)}."
+                    return (f"As far as I know, {self._the(theme)} is in {self._name(theme.area)}: if it was moved, "
+                            f"say '{' '.join(theme.phrase.split())} is now {loc.phrase}'.")
+            if theme is not None and not theme.symbol:
+                # nothing is stored for a thing the map does not hold: say so, never "noted"
+                what = normalise_phrase(theme.phrase)
+                it, is_ = ("them", "they are") if singular(what) != what else ("it", "it is")
+                return (f"I don't know any {what} in my map yet: lead me to {it} ('follow me') "
+                        f"and point at {it} with the laser, then tell me what {is_}, and I will add {it}.")
             return f"Thanks, noted: {normalise_phrase(theme.phrase) if theme else 'it'} " \
                    f"{g.frame.lexical_unit or 'is'} {loc.phrase if loc else 'there'}."
         if a is Action.CONFIRM:

@@ -337,3 +337,13 @@ def test_leaving_a_room_drives_through_its_nearest_door_and_a_room_it_is_not_in_
     assert replies[3].startswith("I am in the ") and "corridor" not in replies[3]  # out of the corridor, into a room
     assert replies[4].startswith("I am in the meeting room")
     assert replies[5] == "I am not in the lab: I am in the meeting room."
+
+
+def test_a_thing_the_map_does_not_hold_is_never_noted_as_located(office):
+    _, s = _talk(office, [])
+    before = _world_facts(s.kb)
+    replies = [s.handle(t).reply for t in ("the fridge is in the lab", "the sofa is in the lab")]
+    after = _world_facts(s.kb)
+    s.kb.close()
+    assert replies[0].startswith("I don't know any fridge in my map yet") and before == after
+    assert replies[1].endswith("if it was moved, say 'the sofa is now in the lab'.")
