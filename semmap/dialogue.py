@@ -138,6 +138,30 @@ _SOCIAL = [
 ]
 
 
+_WHEELED = ": I am a wheeled base with no arm. I can go somewhere, follow you, turn, find or check things."
+
+
+def cannot(what: str) -> str:
+    """"I cannot bring things: I am a wheeled base with no arm. ..." (joined by :func:`_joined_cannots`)."""
+    return f"I cannot {what}{_WHEELED}"
+
+
+def _joined_cannots(said: list[str]) -> list[str]:
+    """Successive "I cannot ..." replies said once: "I cannot pick things up or bring things: ..."."""
+    out: list[str] = []
+    for s in said:
+        if s.startswith("I cannot ") and s.endswith(_WHEELED) and out and out[-1].startswith("I cannot ") \
+                and out[-1].endswith(_WHEELED):
+            first = out[-1][len("I cannot "):-len(_WHEELED)]
+            out[-1] = cannot(f"{first} or {s[len('I cannot '):-len(_WHEELED)]}".replace(" or ", ", ", first.count(" or ")))
+        else:
+            out.append(s)
+    return out
+
+
+_STATUS = re.compile(r"(?:what are you doing|what(?:'s| is) going on|are you busy|what are you up to|status)")
+
+
 def social_reply(text: str) -> str | None:
     """The reply to a greeting, a thank-you, a goodbye or a request for help said on its own
     ("hello robot", "thanks!", "what can you do?"), or None for anything else."""
@@ -202,13 +226,24 @@ class Dialogue:
         return frames
 
     # -- a new command: the grammars, else the fallback's proposal
+    def status_turn(self, text: str) -> Turn | None:
+        """The answer to "what are you doing?" (the executor's ``status()``), or None for other text."""
+        if not _STATUS.fullmatch(" ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())):
+            return None
+        status = getattr(self.executor, "status", None)
+        return Turn(text, action="NONE", reply=status() if status else "I am waiting for a command.")
+
     def _command(self, text: str) -> Turn:
+        status = self.status_turn(text)
+        if status is not None:
+            return status
         try:
             frames = self.parser.parse(text, Context.MOTION)
         except ParseError as exc:
             social = social_reply(text)
             if social is not None:
                 return Turn(text, action="NONE", reply=social)
+
             guessed = guess(self.kb, text)  # a question no grammar takes (semmap.question_fallback)
             if guessed is not None and guessed.first:
                 return self._guessed_question(text, guessed)
@@ -337,7 +372,7 @@ class Dialogue:
             said.append(self._execute(g))
             actions.append(g.action.value)
         action = actions[0] if len(set(actions)) == 1 else "+".join(actions) if actions else "NONE"
-        return Turn(text, tuple(frames), tuple(groundings), action, " ".join(s for s in said if s))
+        return Turn(text, tuple(frames), tuple(groundings), action, " ".join(s for s in _joined_cannots(said) if s))
 
     def _execute(self, g: Grounding) -> str:
         a = g.action
@@ -360,6 +395,9 @@ class Dialogue:
             return ex.stop()
         if a is Action.RESUME:
             return ex.resume()
+        if a is Action.INSPECT and hasattr(ex, "inspect") and g.referents[0].symbol:
+            r = g.referents[0]  # the robot drives there and answers from what it finds (in a sequence too)
+            return ex.inspect(r.symbol, r.pose, g.frame.get("DESIRED_STATE"))
         if a is Action.INSPECT:
             r = g.referents[0]
             state = g.frame.get("DESIRED_STATE")
@@ -398,9 +436,7 @@ class Dialogue:
                    f"{g.frame.lexical_unit or 'is'} {loc.phrase if loc else 'there'}."
         if a is Action.CONFIRM:
             return "There is nothing to confirm."
-        can = _UNSUPPORTED.get(g.frame.name, "do that")
-        return (f"I cannot {can}: I am a wheeled base with no arm. "
-                "I can go somewhere, follow you, turn, find or check things.")
+        return cannot(_UNSUPPORTED.get(g.frame.name, "do that"))
 
     def _name(self, symbol: str | None) -> str:
         if not symbol:

@@ -369,6 +369,9 @@ def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
 def _where_before(kb: Any, frame: Frame) -> Answer:
     """"where was the printer before?", "has the printer moved?": from object_history/3, the
     poses a thing had before it was moved (the newest first), with when it was moved."""
+    if normalise_phrase(frame.get("SOUGHT_ENTITY") or "") in _ROBOT:  # "where were you before?"
+        me = _robot_where(kb, frame)
+        return Answer(frame, f"I keep where I am, not where I was: {me.reply}", me.goal)
     s = _symbol(kb, frame, "SOUGHT_ENTITY")
     goal = term("object_history", s, Var("Pose"), Var("Time"))
     moves = [(float(a["Time"]), a["Pose"]) for a in kb.query(goal)

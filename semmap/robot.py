@@ -219,6 +219,26 @@ class RobotExecutor:
     def go_to(self, target: str, pose: Compound | None) -> str:
         return self.session.command(Condition.GO_TO_PLACE, target=target, pose=pose)
 
+    def inspect(self, symbol: str, pose: Compound | None, state: str | None) -> str:
+        """Drive to ``symbol`` and answer whether it is in ``state`` from the KB (the plan's Inspect)."""
+        s = self.session
+        return s.command(Condition.INSPECT, target=s._name(symbol), pose=pose, symbol=symbol, state=state)
+
+    def status(self) -> str:
+        """What the robot is doing, for "what are you doing?"."""
+        s = self.session
+        area = s.sm.area_of(s.sim.x, s.sim.y)
+        where = f" in {s._name(area)}" if area else ""
+        if s.following:
+            return f"I am following you{where}."
+        if s.run.in_state(State.TAGGING):
+            return f"I am waiting{where} for you to tell me what you are pointing at."
+        if s.run.in_state(State.CONFIRM) or s.run.in_state(State.HELP):
+            return f"I am waiting{where} for your answer to my question."
+        if s.run.in_state(State.STOPPED):
+            return f"I am stopped{where}: say 'go on' to go on."
+        return f"I am standing{where}, waiting for a command."
+
     def carry_out(self, frame: Frame) -> tuple[str, str] | None:
         """(action, reply) for a frame the robot drives itself (semmap/nearby.py): a short move,
         "come here", "go back"; None for any other frame."""
@@ -730,6 +750,9 @@ class RobotSession:
             if not self.dialogue.is_new_command(text):
                 return self._prefixed(lead, self.dialogue.handle(text))
             self.dialogue.pending = None  # a new command instead of the answer: the question is dropped
+        status = self.dialogue.status_turn(text)
+        if status is not None:
+            return self._prefixed(lead, status)
         m = _MOVED.match(text)
         if m:
             return self._prefixed(lead, self._moved(text, m.group("theme"), m.group("loc")))
@@ -767,8 +790,7 @@ class RobotSession:
                 return self._ask_help(text, f, g)
             if g.grounded and g.action is GAction.INSPECT:
                 r = g.referents[0]
-                reply = self.command(Condition.INSPECT, target=self._name(r.symbol), pose=r.pose, symbol=r.symbol,
-                                     state=f.get("DESIRED_STATE"))
+                reply = self.dialogue.executor.inspect(r.symbol, r.pose, f.get("DESIRED_STATE"))
                 return Turn(text, (f,), (g,), g.action.value, reply)
         return None
 

@@ -347,3 +347,14 @@ def test_a_thing_the_map_does_not_hold_is_never_noted_as_located(office):
     s.kb.close()
     assert replies[0].startswith("I don't know any fridge in my map yet") and before == after
     assert replies[1].endswith("if it was moved, say 'the sofa is now in the lab'.")
+
+
+def test_a_sequence_inspects_on_the_robot_and_says_what_it_cannot_do_once(office):
+    replies, s = _talk(office, ["go to the lab and check whether the window in the corridor is open",
+                                "go to the lab, grab the cup and bring it to me", "what are you doing?",
+                                "follow me", "what are you doing?"])
+    s.kb.close()
+    assert replies[1].startswith("I am in the lab") and replies[1].endswith("The window is closed.")
+    assert replies[2].count("I cannot") == 1 and "I cannot pick things up or bring things: " in replies[2]
+    assert replies[3] == "I am standing in the lab, waiting for a command."
+    assert replies[5] == "I am following you in the lab."
