@@ -101,9 +101,9 @@ def cmd_parse(args: argparse.Namespace) -> int:
         return 0
     path = Path(args.file)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()  # a byte-order mark (Windows editors) is no word
     except (OSError, UnicodeDecodeError) as exc:
-        raise ParseError(f"cannot read {path}: {exc}") from None
+        raise ParseError(f"cannot read {path}: {_decode_hint(exc)}") from None
     failed = 0
     for line in lines:
         try:
@@ -119,14 +119,21 @@ def cmd_parse(args: argparse.Namespace) -> int:
     return 0
 
 
+def _decode_hint(exc: Exception) -> str:
+    """The reason a text file cannot be read, with what to do about bytes that are not UTF-8."""
+    if isinstance(exc, UnicodeDecodeError):
+        return f"it is not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start}): save it as UTF-8"
+    return str(exc)
+
+
 def read_script(path: Path) -> list[str]:
     """The utterances of a command script: comments and blank lines dropped."""
     from grammars.frames import ParseError
 
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (Windows editors) is no word
     except (OSError, UnicodeDecodeError) as exc:
-        raise ParseError(f"cannot read script {path}: {exc}") from None
+        raise ParseError(f"cannot read script {path}: {_decode_hint(exc)}") from None
     out = []
     for line in text.splitlines():
         stripped = line.strip()

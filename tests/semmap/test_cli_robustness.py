@@ -734,3 +734,16 @@ def test_fuzzed_frames_of_lights_without_background_never_tag_a_dot(lights_world
     _, err = capfd.readouterr()
     assert code == 2 and err.count("\n") <= 2 and "Traceback" not in err  # a warning, then the error
     assert tree(lights_world) == before
+
+
+def test_a_script_saved_with_a_byte_order_mark_and_crlf_reads_as_its_words(master, tmp_path, capsys):
+    world = tmp_path / "w"
+    shutil.copytree(master, world)
+    script = tmp_path / "bom.txt"
+    script.write_bytes(b"\xef\xbb\xbfwhere is the sofa?\r\n")
+    assert main(["run", "-w", str(world), str(script)]) == 0
+    assert "The sofa is in the corridor." in capsys.readouterr().out
+    script.write_bytes(b"go to \xbd the lab\n")
+    assert main(["run", "-w", str(world), str(script)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("it is not UTF-8 text (byte 0xbd at offset 6): save it as UTF-8") and "\n" not in err
