@@ -151,7 +151,7 @@ def is_come_here(frame: Frame) -> bool:
 
 def _heading(sim: Any, direction: str) -> tuple[float, str] | None:
     d = normalise_phrase(direction or "forward")
-    if any(w in d.split() for w in ("back", "backward", "backwards", "backwards", "behind")):
+    if any(w in d.split() for w in ("back", "backward", "backwards", "behind")):
         return sim.theta + math.pi, "back"
     if "left" in d.split():
         return sim.theta + math.pi / 2, "left"
