@@ -24,6 +24,7 @@ from typing import Any
 from grammars.frames import Frame, FrameName
 from kb.grounding import ground_phrase, name_of, normalise_phrase
 from kb.terms import Compound, Var, term
+from semmap.questions import neighbours
 from mapping.planning import NoRouteError
 from sim.robot import SimError
 
@@ -93,7 +94,8 @@ def is_leaving(frame: Frame) -> bool:
 
 def leave(session: Any, frame: Frame) -> str:
     """Out of the area ``frame``'s SOURCE names (or the robot's own, for "the room", "here"),
-    into the neighbour whose door is nearest the robot."""
+    into the neighbour whose door is nearest the robot (or, through an opening with no door
+    tag, the neighbour nearest it)."""
     kb, sim = session.kb, session.sim
     here = session.sm.area_of(sim.x, sim.y)
     words = normalise_phrase(frame.get("SOURCE") or "")
@@ -110,18 +112,13 @@ def leave(session: Any, frame: Frame) -> str:
         return "I am in no room I know, so there is none to leave."
     if area != here:
         return f"I am not in the {name_of(kb, area)}: I am in {'the ' + name_of(kb, here) if here else 'no room I know'}."
-    exits = []
-    for a in kb.query(term("door_between", Var("D"), area, Var("B"))):
-        exits.append((a["D"], a["B"]))
-    for a in kb.query(term("door_between", Var("D"), Var("B"), area)):
-        exits.append((a["D"], a["B"]))
     placed = []
-    for door, room in exits:
-        p = kb.query_one(term("position", door, Var("P")))
+    for room, door in neighbours(kb, area):  # a door, or an opening with no door tag (then the room's place)
+        p = kb.query_one(term("position", door or room, Var("P")))
         if p is not None and isinstance(p["P"], Compound):
             placed.append((math.hypot(float(p["P"].args[0]) - sim.x, float(p["P"].args[1]) - sim.y), room))
     if not placed:
-        return f"I know no door out of the {name_of(kb, area)}."
+        return f"I know no way out of the {name_of(kb, area)}."
     room = min(placed)[1]
     return session.go_to(room).reply
 

@@ -43,7 +43,7 @@ from kb.grounding import plural as _plural
 from kb.grounding import singular as _singular
 from kb.terms import Compound, Var, term
 
-__all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router"]
+__all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router", "neighbours"]
 
 #: frames a statement of a fact gives (not a question): "the heater is on", "the chair is green"
 FACT_FRAMES = frozenset({FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE})
@@ -352,7 +352,7 @@ def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     if _is_area(kb, s):
         goal = term("position", s, Var("Pose"))
         a = kb.query_one(goal)
-        near = _neighbours(kb, s)
+        near = neighbours(kb, s)
         said = f"{_cap(_the(kb, s))} is a place of the map"
         if a and isinstance(a["Pose"], Compound):
             said += f", around ({float(a['Pose'].args[0]):.1f}, {float(a['Pose'].args[1]):.1f})"
@@ -905,13 +905,30 @@ def _one_class(kb: Any, phrase: str) -> str | None:
     return classes.pop() if len(found) > 1 and len(classes) == 1 else None
 
 
-def _neighbours(kb: Any, area: str) -> list[tuple[str, str]]:
-    out = []
+def neighbours(kb: Any, area: str) -> list[tuple[str, str | None]]:
+    """The areas beside ``area``, each with the door between them (``door_between/3``), or with
+    None for an opening with no door tag: two areas whose topological nodes an edge joins
+    directly (a world built without door tags has only these)."""
+    out: list[tuple[str, str | None]] = []
     for a in kb.query(term("door_between", Var("D"), area, Var("B"))):
         out.append((a["B"], a["D"]))
     for a in kb.query(term("door_between", Var("D"), Var("B"), area)):
         out.append((a["B"], a["D"]))
+    node_area = {a["N"]: a["A"] for a in kb.query(term("topo_node", Var("N"), Var("_K"), Var("_P"), Var("A")))
+                 if isinstance(a["A"], str)}
+    through_doors = {r for r, _ in out}
+    for a in kb.query(term("topo_edge", Var("X"), Var("Y"), Var("_B"))):
+        other = node_area.get(a["Y"])
+        if node_area.get(a["X"]) == area and other and other != area and other not in through_doors \
+                and _is_area(kb, other) and not any(r == other for r, _ in out):
+            out.append((other, None))
     return out
+
+
+def _joined_by(kb: Any, doors: list[str | None]) -> str:
+    """"through the door between the corridor and the lab", or "through an opening" (no door tag)."""
+    named = [_the(kb, d) for d in doors if d]
+    return f"through {_listing(named)}" if named else "through an opening (no door tagged between them)"
 
 
 def _adjacency(kb: Any, frame: Frame) -> Answer:
@@ -919,7 +936,7 @@ def _adjacency(kb: Any, frame: Frame) -> Answer:
     area = _area_of(kb, s) or s
     goal = Compound(";", (term("door_between", Var("Door"), area, Var("Room")),
                           term("door_between", Var("Door"), Var("Room"), area)))
-    near = _neighbours(kb, area)
+    near = neighbours(kb, area)
     if frame.get("FIGURE") and frame.lexical_unit in ("is", "are"):  # "is the corridor connected to the lab?"
         other = _symbol(kb, frame, "FIGURE")
         other = _area_of(kb, other) or other
@@ -928,10 +945,9 @@ def _adjacency(kb: Any, frame: Frame) -> Answer:
                           f"is next to {_the(kb, area)}: ask 'is {_the(kb, other)} near {_the(kb, area)}?'.")
         doors = [d for r, d in near if r == other]
         if doors:
-            return Answer(frame, f"Yes, {_the(kb, other)} connects to {_the(kb, area)} "
-                                 f"through {_listing([_the(kb, d) for d in doors])}.", goal)
+            return Answer(frame, f"Yes, {_the(kb, other)} connects to {_the(kb, area)} {_joined_by(kb, doors)}.", goal)
         said = f"; {_the(kb, area)} connects to {_listing([_the(kb, r) for r, _ in near])}" if near else ""
-        return Answer(frame, f"No, no door joins {_the(kb, other)} and {_the(kb, area)}{said}.", goal)
+        return Answer(frame, f"No, no door or opening joins {_the(kb, other)} and {_the(kb, area)}{said}.", goal)
     if not near:
         return Answer(frame, f"No room connects to {_the(kb, area)} as far as I know.", goal)
     return Answer(frame, f"{_cap(_the(kb, area))} connects to {_listing([_the(kb, r) for r, _ in near])}.", goal)
@@ -1003,7 +1019,7 @@ def _way(kb: Any, frame: Frame, routes: Router | None) -> Answer:
         b = str(w.behaviour)
         if b.startswith("cross_door(") and b.endswith(")"):
             door = b[len("cross_door("):-1]
-            rooms = [r for r, d in _neighbours(kb, here) if d == door] if here else []
+            rooms = [r for r, d in neighbours(kb, here) if d == door] if here else []
             nxt = rooms[0] if rooms else None
             steps.append(f"through {_the(kb, door)}" + (f" into {_the(kb, nxt)}" if nxt else ""))
             here = nxt or here

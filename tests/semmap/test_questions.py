@@ -290,8 +290,8 @@ def test_are_you_in_a_room_answers_from_the_robot_pose(sessions):
 @pytest.mark.parametrize("text, start", [
     ("is the corridor connected to the lab?", "Yes, the corridor connects to the lab through "),
     ("are the lab and the corridor connected?", "Yes, the lab connects to the corridor through "),
-    ("is the lab next to the bathroom?", "No, no door joins the lab and the bathroom; the bathroom connects to"),
-    ("is the lab adjacent to the meeting room", "No, no door joins the lab and the meeting room"),
+    ("is the lab next to the bathroom?", "No, no door or opening joins the lab and the bathroom; the bathroom connects to"),
+    ("is the lab adjacent to the meeting room", "No, no door or opening joins the lab and the meeting room"),
 ])
 def test_whether_two_rooms_connect_is_answered_from_their_doors(sessions, text, start):
     assert sessions["office"].handle(text).reply.startswith(start)
@@ -320,3 +320,25 @@ def test_find_the_plural_lists_every_one_and_people_are_not_in_the_map(sessions)
 def test_a_quantity_the_map_does_not_keep_is_said_so_also_of_a_place(sessions):
     reply = sessions["home"].handle("what's the temperature in the kitchen?").reply
     assert reply == "I don't know the temperature in the kitchen: the map keeps sizes, colours, materials and states, not that."
+
+
+def test_rooms_joined_by_an_opening_with_no_door_tag_are_neighbours(tmp_path):
+    """A world built without door tags (a SLAM map as people tag it): adjacency from the
+    topological graph, as the route planner sees it."""
+    from kb.store import WorldKB
+    from semmap.dialogue import Dialogue as D
+    kb = WorldKB.open(tmp_path / "w", create=True)
+    for f in [("area", "hall"), ("label", "hall", "hall"), ("area", "lab"), ("label", "lab", "lab"),
+              ("area", "yard"), ("label", "yard", "yard"),
+              ("topo_node", "hall_node", "dynamic", term("pose", 1.0, 1.0, 0.0), "hall"),
+              ("topo_node", "lab_node", "dynamic", term("pose", 5.0, 1.0, 0.0), "lab"),
+              ("topo_node", "yard_node", "dynamic", term("pose", 9.0, 1.0, 0.0), "yard"),
+              ("topo_edge", "hall_node", "lab_node", "navigate"), ("topo_edge", "lab_node", "hall_node", "navigate"),
+              ("topo_edge", "lab_node", "yard_node", "navigate"), ("topo_edge", "yard_node", "lab_node", "navigate")]:
+        kb.assert_(term(*f))
+    d = D(kb)
+    assert d.handle("is the hall connected to the lab?").reply == \
+        "Yes, the hall connects to the lab through an opening (no door tagged between them)."
+    assert d.handle("is the hall connected to the yard?").reply.startswith("No, no door or opening joins the hall and the yard")
+    assert d.handle("which rooms connect to the lab?").reply == "The lab connects to the hall and the yard."
+    kb.close()
