@@ -24,8 +24,8 @@ Prints, each figure beside its baseline or the paper's:
    them (``doorways()``: each doorway piece of the ``_gt_segmentation`` image becomes a
    line), standing for "the user tagged every door" (paper 000's door tags); every
    configuration gets them except ``paper_only`` and ``default_without_doors`` (the
-   default with no door known, which is also the default less ``door_split`` and
-   ``door_association``, the two rules that use door lines);
+   default with no door known, which is also the default less ``door_split``,
+   ``door_association`` and ``doorway_rejoin``, the three rules that use door lines);
    failing checks counted per check, per plan and seed, and which configurations are at
    least as good as paper-only on every run and every check (summed).  The rules were
    first made on FIRST_DEVELOPMENT_PLANS (Freiburg52_scan, office_a).  By issue 16 the
@@ -46,8 +46,10 @@ generated section of docs/places.md (between its ``bench:places`` markers).  ``-
 runs a small subset (two plans, one seed) for a smoke test.  ``--rules a,b`` adds one
 more configuration: the paper plus the named extra rules.  For development:
 ``--only-ang`` (the ANG checks alone), ``--plans development`` (or plan names) and
-``--configs paper_only,default,...``, and ``--seeds 3,4,5`` (test tours the docs do not report;
-default SEEDS); ``--write-docs`` refuses them.
+``--configs paper_only,default,...``, ``--seeds 3,4,5`` (test tours the docs do not report;
+default SEEDS), and ``--generated N`` (the ANG checks on N buildings of sim/buildings.py,
+seeds 100 .. 100 + N - 1, instead of the shared plans: new development data);
+``--write-docs`` refuses them.
 
 Run: .venv/bin/python bench/places.py [--write-docs]
 """
@@ -80,6 +82,7 @@ from mapping.placetypes import DEFAULT_OFF, EXTRA_RULES  # noqa: E402
 from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod  # noqa: E402
 from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 from bench.rooms import doorways, load_plan  # noqa: E402
+from sim.buildings import generate_building  # noqa: E402
 
 ROOMS = ROOT.parent / "shared" / "data" / "rooms"
 DOCS = ROOT / "docs" / "places.md"
@@ -87,6 +90,7 @@ FIGURES = ROOT / "docs" / "places_figures.json"
 CV_SIZE = (320, 240)  # frames of the classification figures
 ANG_SIZE = (160, 120)  # frames of the ANG checks (15 plans x 3 seeds on a busy 2-core machine)
 SEEDS = (0, 1, 2)  # test tours (wander points, camera sway, lighting) for the ANG checks
+GENERATED_FIRST_SEED = 100  # --generated N: the buildings of seeds 100 .. 100 + N - 1 (sim/buildings.py)
 FIRST_DEVELOPMENT_PLANS = ("Freiburg52_scan", "office_a")  # the extra rules were first made on these (before issue 16)
 
 
@@ -248,7 +252,7 @@ def configurations(extra_rules=None, only=None):
     out["default_without_doors"] = base  # no door lines given (ang_suite): the door_split rule does nothing
     for rule, off in EXTRA_RULES.items():
         if rule == "door_split":
-            continue  # the same as default_without_doors (door_association alone keeps its own line)
+            continue  # the same as default_without_doors (door_association and doorway_rejoin keep their own lines)
         if rule in DEFAULT_OFF:
             out[f"default_with_{rule}"] = dataclasses.replace(base, **DEFAULT_OFF[rule])
         else:
@@ -328,14 +332,18 @@ def _no_worse(mine: dict, paper: dict, names) -> bool:
         all(sum(c in mine[k] for k in keys) <= sum(c in paper[k] for k in keys) for c in CHECKS)
 
 
-def ang_suite(plan_set, seeds, configs, out):
-    """Section 3: failing checks per configuration, plan and seed; returns the Freiburg52 seed-0 default graph for 4-5."""
+def ang_suite(plan_set, seeds, configs, out, door_lines=None, groups=None):
+    """Section 3: failing checks per configuration, plan and seed; returns the Freiburg52 seed-0 default graph for 4-5.
+
+    ``door_lines``: plan name -> its door segments (default: :func:`plan_doors`); ``groups``: the
+    summary's groups, name -> plan names (default: development and held out).
+    """
     per = {c: {} for c in configs}
     kept = None
     for name, plan in plan_set.items():
         t0 = time.perf_counter()
         model = plan_model(plan)
-        doors = plan_doors(name)
+        doors = door_lines[name] if door_lines is not None else plan_doors(name)
         for seed in seeds:
             tour, recs = recognised_tour(plan, model, seed)
             acc = 100 * float(np.mean([r.label == plan.categories[int(q)] for r, q in zip(recs, tour.rooms)]))
@@ -351,8 +359,9 @@ def ang_suite(plan_set, seeds, configs, out):
             print(f"{name} seed {seed}: {len(tour)} frames, {len(set(tour.rooms.tolist()))} rooms, frame accuracy {acc:.1f} %; failing checks " + " ".join(row))
         print(f"  ({time.perf_counter() - t0:.0f} s)")
     summary = {}
+    groups = groups or {"development": DEVELOPMENT_PLANS, "held_out": tuple(n for n in plan_set if n not in DEVELOPMENT_PLANS)}
     for c in configs:
-        for group, names in (("development", DEVELOPMENT_PLANS), ("held_out", tuple(n for n in plan_set if n not in DEVELOPMENT_PLANS))):
+        for group, names in groups.items():
             runs = [v for k, v in per[c].items() if k.split("/")[0] in names]
             summary[f"{c}/{group}"] = {"runs": len(runs), "failing": sum(len(v) for v in runs),
                                        "per_check": {k: sum(k in v for v in runs) for k in CHECKS}}
@@ -363,14 +372,46 @@ def ang_suite(plan_set, seeds, configs, out):
     checks_worse = [k for k in CHECKS if sum(k in v for v in per["default"].values()) > sum(k in v for v in per["paper_only"].values())]
     out["default_worse_than_paper_checks"] = checks_worse
     out["at_least_as_good_as_paper"] = {group: [c for c in configs if c != "paper_only" and _no_worse(per[c], per["paper_only"], names)]
-                                        for group, names in (("development", DEVELOPMENT_PLANS), ("all", tuple(plan_set)))}
+                                        for group, names in ((next(iter(groups)), next(iter(groups.values()))), ("all", tuple(plan_set)))}
     runs = len(per["default"])
     for c in configs:
-        d, h = summary[f"{c}/development"], summary[f"{c}/held_out"]
-        print(f"ANG checks {c:40s} development {d['failing']:3d} failing of {d['runs'] * len(CHECKS)}, held out {h['failing']:3d} of {h['runs'] * len(CHECKS)}")
-    print(f"default worse than paper-only on {len(worse)} of {runs} runs; checks where the default fails more often: {checks_worse or 'none'}")
+        print(f"ANG checks {c:40s} " + ", ".join(f"{g.replace('_', ' ')} {summary[f'{c}/{g}']['failing']:3d} failing of "
+                                                   f"{summary[f'{c}/{g}']['runs'] * len(CHECKS)}" for g in groups))
+    print("per check (default vs paper-only): " + ", ".join(f"{k} {sum(k in v for v in per['default'].values())} vs "
+                                                            f"{sum(k in v for v in per['paper_only'].values())}" for k in CHECKS))
+    print(f"default worse than paper-only on {len(worse)} of {runs} runs ({', '.join(out['default_worse_than_paper_runs']) or 'none'}); "
+          f"checks where the default fails more often: {checks_worse or 'none'}")
     print(f"at least as good as paper-only on every run and check: {out['at_least_as_good_as_paper']}")
     return kept
+
+
+def generated_suite(args, extra) -> None:
+    """``--generated N``: section 3 on N buildings of sim/buildings.py (development data, never in the docs)."""
+    t_all = time.perf_counter()
+    buildings = {f"building{s}": generate_building(s) for s in range(GENERATED_FIRST_SEED, GENERATED_FIRST_SEED + args.generated)}
+    plan_set = {n: b.plan for n, b in buildings.items()}
+    seeds = _seeds(args.seeds, SEEDS)
+    configs = _configs(args.configs, extra)
+    out: dict = {"synthetic": True, "generated_buildings": list(plan_set), "seeds": list(seeds)}
+    print(f"{len(plan_set)} generated buildings (SYNTHETIC frames): {', '.join(f'{n} ({len(p.room_ids)} rooms)' for n, p in plan_set.items())}")
+    ang_suite(plan_set, seeds, configs, out, door_lines={n: b.doors for n, b in buildings.items()}, groups={"generated": tuple(plan_set)})
+    out["bench_seconds"] = round(time.perf_counter() - t_all, 1)
+    print(json.dumps(out))
+
+
+def _seeds(text: str, default) -> tuple[int, ...]:
+    try:
+        return tuple(int(k) for k in text.split(",") if k.strip()) or tuple(default)
+    except ValueError:
+        raise SystemExit(f"--seeds must be whole numbers, comma separated, got {text!r}") from None
+
+
+def _configs(text: str, extra) -> dict:
+    only = [c for c in text.split(",") if c]
+    configs = configurations(extra, only)
+    if only and not {"paper_only", "default"} <= set(configs):
+        raise SystemExit(f"--configs must name paper_only and default; known: {', '.join(configurations(extra))}")
+    return configs
 
 
 # ------------------------------------------------------------------------ 4-5. speed, localisation
@@ -530,16 +571,26 @@ def main(argv=None) -> None:
     ap.add_argument("--only-ang", action="store_true", help="only the ANG checks (no classification, speed or localisation; for development)")
     ap.add_argument("--plans", default="", help="'development' (DEVELOPMENT_PLANS), or plan names, comma separated (default: every plan)")
     ap.add_argument("--configs", default="", help="only these configurations, comma separated (e.g. paper_only,default)")
+    ap.add_argument("--generated", type=int, default=0, metavar="N",
+                    help="development only: the ANG checks on N generated buildings (sim/buildings.py, seeds "
+                         f"{GENERATED_FIRST_SEED}..{GENERATED_FIRST_SEED}+N-1) instead of the shared plans")
     ap.add_argument("--seeds", default="", help="test-tour seeds of the ANG checks, comma separated (default: SEEDS = 0,1,2; for development on seeds the docs do not report)")
     args = ap.parse_args(argv)
-    if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick or args.seeds):
-        raise SystemExit("--write-docs needs the whole benchmark: leave out --only-ang, --plans, --configs, --seeds and --quick")
+    if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick or args.seeds or args.generated):
+        raise SystemExit("--write-docs needs the whole benchmark: leave out --only-ang, --plans, --configs, --seeds, --generated and --quick")
+    if args.generated and (args.plans or args.quick):
+        raise SystemExit("--generated replaces the shared plans: leave out --plans and --quick")
+    if args.generated < 0:
+        raise SystemExit(f"--generated must be a number of buildings >= 0, got {args.generated}")
     extra = [r for r in args.rules.split(",") if r]
     unknown = [r for r in extra if r not in EXTRA_RULES]
     if unknown:
         raise SystemExit(f"unknown rules {unknown}; known: {', '.join(EXTRA_RULES)}")
     if args.docs_only:
         write_docs(json.loads(FIGURES.read_text()))
+        return
+    if args.generated:
+        generated_suite(args, extra)
         return
     t_all = time.perf_counter()
     names = list(FIRST_DEVELOPMENT_PLANS) if args.quick else None
@@ -549,18 +600,12 @@ def main(argv=None) -> None:
         if missing:
             raise SystemExit(f"unknown plans {missing}; known: {', '.join(_all_plan_names())}")
     plan_set = plans(names)
-    try:
-        seeds = tuple(int(k) for k in args.seeds.split(",") if k.strip()) or (SEEDS[:1] if args.quick else SEEDS)
-    except ValueError:
-        raise SystemExit(f"--seeds must be whole numbers, comma separated, got {args.seeds!r}") from None
+    seeds = _seeds(args.seeds, SEEDS[:1] if args.quick else SEEDS)
     out: dict = {"synthetic": True, "plans": len(plan_set), "seeds": list(seeds), "development_plans": list(DEVELOPMENT_PLANS),
                  "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "cv_frame_size": "x".join(map(str, CV_SIZE)),
                  "ang_frame_size": "x".join(map(str, ANG_SIZE))}
     print(f"{len(plan_set)} floor plans (SYNTHETIC frames): {', '.join(f'{n} ({len(p.room_ids)} rooms)' for n, p in plan_set.items())}")
-    only = [c for c in args.configs.split(",") if c]
-    configs = configurations(extra, only)
-    if only and not {"paper_only", "default"} <= set(configs):
-        raise SystemExit(f"--configs must name paper_only and default; known: {', '.join(configurations(extra))}")
+    configs = _configs(args.configs, extra)
     if not args.quick and not args.only_ang:
         classification(plan_set["Freiburg52_scan"], plan_set["office_a"], out)
     kept = ang_suite(plan_set, seeds, configs, out)

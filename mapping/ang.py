@@ -82,7 +82,11 @@ class AugmentedNavigationGraph:
            line, no MST part, link or absorption across one (transitions that
            only ever cross a door do not link; a link whose segment crosses one
            does not join), and every place is split where its MST and links
-           cross a door line (a piece made in the doorway rejoins its place).
+           cross a door line (a piece made in the doorway rejoins its place);
+           ``doorway_rejoin``: a whole place made in a doorway, just past the
+           line, joins the same-label place the robot came from through the door
+           when the room past the door has a place of its own
+           (:func:`mapping.placedoors.rejoin_doorway_places`).
            Eq. (4) still counts every transition: the door is an edge between
            the two places.
 
@@ -138,6 +142,9 @@ class AugmentedNavigationGraph:
         labelled = _split_interposed(parts, xy, links, params.interpose_min) if params.temporal and params.interpose else parts
         if len(doors):
             labelled = placedoors.split_at_doors(labelled, xy, doors, links | (linking_tam + linking_tam.T > 0))
+            if params.doorway_rejoin:  # links across the door lines too: where the robot came from
+                through = (_temporal_links(tam, labels, associations, frame_labels) if params.temporal else np.zeros((n, n), bool)) | (tam + tam.T > 0)
+                labelled = placedoors.rejoin_doorway_places(labelled, xy, doors, through, linking_tam + linking_tam.T > 0)
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []

@@ -21,7 +21,8 @@ import numpy as np
 
 from mapping.spanning import components, mst_edges
 
-__all__ = ["JAMB", "door_array", "crosses", "crossings", "door_parity", "door_epochs", "transitions_across", "split_at_doors"]
+__all__ = ["JAMB", "door_array", "crosses", "crossings", "door_parity", "door_epochs", "transitions_across", "split_at_doors",
+           "rejoin_doorway_places"]
 
 
 JAMB = 0.5
@@ -172,3 +173,39 @@ def split_at_doors(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np
                 pieces = sorted(sorted(pieces[k]) for k in rooms)
         out.extend((lab, piece) for piece in pieces)
     return out
+
+
+def rejoin_doorway_places(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np.ndarray, joined: np.ndarray,
+                          inside: np.ndarray, doorway: float = DOORWAY) -> list[tuple[str, list[int]]]:
+    """The ``doorway_rejoin`` rule: a place made in a doorway joins the same-label place it came from.
+
+    A place all of whose vertices lie within ``doorway`` metres of the door lines (a vertex
+    or two the robot made as it stepped through a door, falling just past the line) is
+    joined to the largest place of its label that ``joined`` ((n, n) bool: the robot went
+    between the two vertices within the label, *across the door or not*) links it to and
+    that is not itself such a place, provided the room past the door has a place of its own:
+    ``inside`` ((n, n) bool: transitions that cross no door line) joins the doorway place to a
+    place of another label (a small room whose only place is the doorway place keeps it).
+    :func:`split_at_doors` does the same for the pieces
+    of one place; this does it for a doorway place that the door lines had already kept
+    apart from its own place (its links across the line dropped), which otherwise stays a
+    place of its own in the room past the door, with the wrong label.  Places with no
+    such partner are left as they are.  Parts are (label, vertices ascending).
+    """
+    if len(parts) < 2 or not len(doors):
+        return parts
+    labels = [lab for lab, _ in parts]
+    parts = [list(p) for _, p in parts]
+    in_door = [bool(_near_door(xy[p], doors, doorway).all()) for p in parts]
+    for k in sorted(range(len(parts)), key=lambda i: len(parts[i])):
+        if not in_door[k] or not parts[k]:
+            continue
+        partners = [j for j in range(len(parts)) if j != k and parts[j] and not in_door[j] and labels[j] == labels[k]
+                    and joined[np.ix_(parts[k], parts[j])].any()]
+        room_has_own = any(parts[j] and labels[j] != labels[k] and inside[np.ix_(parts[k], parts[j])].any() for j in range(len(parts)))
+        if partners and room_has_own:
+            host = max(partners, key=lambda j: len(parts[j]))
+            parts[host] = sorted(parts[host] + parts[k])
+            parts[k] = []
+    return [(lab, p) for lab, p in zip(labels, parts) if p]
+

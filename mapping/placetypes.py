@@ -104,6 +104,13 @@ class PlaceGraphParams:
             in a small room is associated with a look-alike vertex of its label
             in the room next door, 2 m away through the wall, and the temporal
             links make the two rooms one place.
+        doorway_rejoin: the ``doorway_rejoin`` rule (with ``door_split`` and
+            ``door_lines``): a place all of whose vertices lie within
+            ``placedoors.DOORWAY`` of a door line (made as the robot stepped through
+            the door, just past the line) joins the largest place of its label the
+            robot went to or came from, across the door or not
+            (:func:`mapping.placedoors.rejoin_doorway_places`); without it such a
+            place stays on its own in the room past the door, with the wrong label.
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -129,6 +136,7 @@ class PlaceGraphParams:
     door_lines: tuple = ()
     door_split: bool = True
     door_association: bool = True
+    doorway_rejoin: bool = True
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -205,6 +213,7 @@ EXTRA_RULES: dict[str, dict[str, object]] = {
     "own_margin": {"claim_margin": None},
     "door_split": {"door_split": False},
     "door_association": {"door_association": False},
+    "doorway_rejoin": {"doorway_rejoin": False},
 }
 """The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
 
@@ -219,13 +228,14 @@ looks only at vertices within ``novelty_reach``; ``gated_association``: see
 ``claim_margin``; ``door_split``: no temporal link, absorption or place across a door line
 of ``door_lines`` (nothing without door lines); ``door_association``: a vertex left behind a door
 line is not where the robot is (novelty, association, own-margin cover; nothing without door
-lines).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+lines); ``doorway_rejoin``: a place made in a doorway, just past the door line, joins the
+same-label place the robot came from (with ``door_split`` and door lines only).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
 ``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``,
-``own_margin`` (only where the LSTM has a vertex within T_delta), ``door_split`` and
-``door_association`` on; :data:`DEFAULT_OFF`
+``own_margin`` (only where the LSTM has a vertex within T_delta), ``door_split``,
+``door_association`` and ``doorway_rejoin`` on; :data:`DEFAULT_OFF`
 lists the two it leaves off."""
 
 
