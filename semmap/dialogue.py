@@ -41,7 +41,8 @@ from kb.grounding import (Action, Grounding, Referent, ground, ground_phrase, le
 from kb.terms import Compound
 from semmap.mentions import Mentions
 from semmap.question_fallback import Guess, guess, understood
-from semmap.questions import about_the_map, answer
+from semmap.questions import about_the_map, answer, describe_request, most_in_a_room
+from semmap.questions import describe as describe_thing
 
 __all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
 
@@ -227,7 +228,15 @@ class Dialogue:
 
     # -- a new command: the grammars, else the fallback's proposal
     def status_turn(self, text: str) -> Turn | None:
-        """The answer to "what are you doing?" (the executor's ``status()``), or None for other text."""
+        """The answer to "what are you doing?" (the executor's ``status()``) or to "tell me about
+        the kitchen" (:func:`semmap.questions.describe`), or None for other text."""
+        most = most_in_a_room(self.kb, text)
+        if most is not None:  # "which room has the most chairs?"
+            return Turn(text, (), (most.as_grounding(),), "ANSWER", most.reply)
+        what = describe_request(text)
+        if what is not None:
+            ans = describe_thing(self.kb, what)  # a clarification it asks is answered by saying it again, narrower
+            return Turn(text, (), (ans.as_grounding(),), "ANSWER", ans.reply)
         if not _STATUS.fullmatch(" ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())):
             return None
         status = getattr(self.executor, "status", None)

@@ -43,7 +43,8 @@ from kb.grounding import plural as _plural
 from kb.grounding import singular as _singular
 from kb.terms import Compound, Var, term
 
-__all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router", "neighbours"]
+__all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router", "neighbours",
+           "describe", "describe_request", "most_in_a_room"]
 
 #: frames a statement of a fact gives (not a question): "the heater is on", "the chair is green"
 FACT_FRAMES = frozenset({FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE})
@@ -364,6 +365,102 @@ def _locating(kb: Any, frame: Frame, routes: Router | None) -> Answer:
     if a is None:
         return Answer(frame, f"I know {_the(kb, s)}, but not which room it is in.", goal)
     return Answer(frame, f"{_cap(_the(kb, s))} is in {_the(kb, a['Area'])}.", goal)
+
+
+_DESCRIBE = re.compile(r"(?:please\s+)?(?:(?:can|could)\s+you\s+)?(?:describe|tell\s+me\s+(?:more\s+)?about|"
+                       r"what\s+do\s+you\s+know\s+about|what\s+can\s+you\s+tell\s+me\s+about|"
+                       r"(?:give\s+me\s+)?(?:some\s+)?info(?:rmation)?\s+(?:on|about))\s+(?P<what>.+?)[\s?.!]*",
+                       re.IGNORECASE)
+
+
+_MOST = re.compile(r"(?:which|what)\s+(?:room|area|place)\s+(?:has|holds|contains|keeps)\s+the\s+"
+                   r"(?P<how>most|fewest|least)\s+(?P<what>.+?)[\s?.!]*", re.IGNORECASE)
+
+
+def most_in_a_room(kb: Any, text: str) -> Answer | None:
+    """"which room has the most chairs / objects?", "... the fewest things": the area with most
+    (or fewest) of them (``located_in/2``), or None for other text."""
+    m = _MOST.fullmatch(" ".join((text or "").split()))
+    if m is None:
+        return None
+    words = normalise_phrase(m.group("what"))
+    anything = _strip_parts(words) in _ANYTHING
+    cls = None if anything else class_of_phrase(kb, words)
+    frame = Frame(FrameName.QUANTITY, (("INDIVIDUALS", m.group("what")),), "how many", text, question=True)
+    if cls is None and not anything:
+        return Answer(frame, f"I don't know what {words} are: ask about a kind of thing the map holds.")
+    counts = []
+    for a in kb.query(term("area", Var("A"))):
+        _, found = _things_in(kb, a["A"])
+        if cls:
+            found = [x for x in found if kb.ask(term("isa", x, cls))]
+        counts.append((len(found), a["A"]))
+    if not counts or max(c for c, _ in counts) == 0:
+        return Answer(frame, f"I know of no {words} in any room.", _count_goal(cls or "PhysicalObject", None))
+    most = m.group("how").lower() == "most"
+    best = max(c for c, _ in counts) if most else min(c for c, _ in counts)
+    rooms = [r for c, r in counts if c == best]
+    what = words if best != 1 else _singular(words)
+    return Answer(frame, f"{_cap(_listing([_the(kb, r) for r in rooms]))} "
+                         f"{'has' if len(rooms) == 1 else 'have'} the {m.group('how').lower()}: "
+                         f"{_NUMBERS[best] if best < len(_NUMBERS) else best} {what}.",
+                  _count_goal(cls or "PhysicalObject", rooms[0]))
+
+
+def describe_request(text: str) -> str | None:
+    """The phrase of "describe the kitchen", "tell me about the sofa", "what do you know about
+    the lab?", or None for any other text."""
+    m = _DESCRIBE.fullmatch(" ".join((text or "").split()))
+    return m.group("what") if m else None
+
+
+def describe(kb: Any, phrase: str) -> Answer:
+    """What the map holds about ``phrase``: for an area its floor, its neighbours and what is in
+    it; for a thing its kind, its room and its own properties (colour, material, state, size)."""
+    frame = Frame(FrameName.LOCATING, (("SOUGHT_ENTITY", phrase),), "describe", f"describe {phrase}", question=True)
+    try:
+        s = _symbol(kb, frame, "SOUGHT_ENTITY")
+    except _Ask as ask:
+        g = ask.grounding
+        return Answer(frame, g.question or "Which one do you mean?", g.goal, g)
+    goal = term("property_source", s, Var("K"), Var("V"), "own")
+    if _is_area(kb, s):
+        parts = [f"{_cap(_the(kb, s))} is a place of the map"]
+        m2 = floor_m2(kb, s)
+        if m2 > 0:
+            parts[0] += f" of about {m2:.0f} m² of floor"
+        near = neighbours(kb, s)
+        if near:
+            parts.append(f"it connects to {_listing(sorted({_the(kb, r) for r, _ in near}))}")
+        _, found = _things_in(kb, s)
+        parts.append(f"in it: {_objects_group(kb, found)}" if found else "I know of nothing in it")
+        return Answer(frame, "; ".join(parts) + ".", goal)
+    cls = kb.query_one(term("instance_of", s, Var("C")))
+    cls = cls["C"] if cls and isinstance(cls["C"], str) else None
+    supers = [c for c in _superclasses(kb, cls) if c != "PhysicalObject"] if cls else []
+    kind = f" ({_article(class_phrase(cls))}" + (f", a kind of {class_phrase(supers[0])})" if supers else ")") \
+        if cls else ""
+    area = _area_of(kb, s)
+    said = f"{_cap(_the(kb, s))}{kind} is " + (f"in {_the(kb, area)}" if area else "in no room I know")
+    facts = []
+    for a in kb.query(goal):
+        k, v = a["K"], _value(a["V"])
+        if k == "size" and isinstance(v, Compound) and v.arity == 3:
+            w, d, h = (float(x) for x in v.args)
+            facts.append(f"{w:g} m wide, {d:g} m deep and {h:g} m high")
+        elif k in ("color", "material"):
+            facts.append(f"{'made of ' if k == 'material' else ''}{v}")
+        elif isinstance(v, str) and v in ("true", "false") and isinstance(k, str):
+            facts.append(k if v == "true" else _OPPOSITE_STATE.get(k, f"not {k}"))
+    facts.sort(key=lambda f: " wide, " in f)  # the size last
+    return Answer(frame, said + (f"; it is {_listing(facts)}" if facts else "") + ".", goal)
+
+
+_OPPOSITE_STATE = {"open": "closed", "on": "off", "locked": "unlocked", "broken": "working", "empty": "full"}
+
+
+def _article(words: str) -> str:
+    return f"{'an' if words[:1].lower() in 'aeiou' else 'a'} {words}"
 
 
 def _where_before(kb: Any, frame: Frame) -> Answer:

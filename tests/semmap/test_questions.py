@@ -342,3 +342,20 @@ def test_rooms_joined_by_an_opening_with_no_door_tag_are_neighbours(tmp_path):
     assert d.handle("is the hall connected to the yard?").reply.startswith("No, no door or opening joins the hall and the yard")
     assert d.handle("which rooms connect to the lab?").reply == "The lab connects to the hall and the yard."
     kb.close()
+
+
+def test_tell_me_about_a_room_or_a_thing_says_what_the_map_holds(sessions):
+    s = sessions["home"]
+    kitchen = s.handle("describe the kitchen").reply
+    assert kitchen.startswith("The kitchen is a place of the map of about ") and "connects to the living room" in kitchen
+    assert "a fridge" in kitchen and "two stools" in kitchen
+    sofa = s.handle("what do you know about the sofa?").reply
+    assert sofa.startswith("The sofa (a sofa, a kind of seat) is in the living room; it is grey and 2.2 m wide")
+    assert s.handle("tell me about the chair").reply.startswith("Which chair: ")
+
+
+def test_which_room_has_the_most_counts_per_room(sessions):
+    s = sessions["home"]
+    assert s.handle("which room has the most chairs?").reply == "The living room has the most: four chairs."
+    assert s.handle("which room has the most fridges").reply == "The kitchen has the most: one fridge."
+    assert s.handle("which room has the most unicorns").reply.startswith("I don't know what unicorns are")
