@@ -227,14 +227,16 @@ class Dialogue:
         return frames
 
     # -- a new command: the grammars, else the fallback's proposal
-    def status_turn(self, text: str) -> Turn | None:
+    def status_turn(self, text: str, mentions: Mentions | None = None) -> Turn | None:
         """The answer to "what are you doing?" (the executor's ``status()``) or to "tell me about
-        the kitchen" (:func:`semmap.questions.describe`), or None for other text."""
+        the kitchen" (:func:`semmap.questions.describe`; "it" is the last thing ``mentions``, by
+        default the dialogue's own, noted), or None for other text."""
         most = most_in_a_room(self.kb, text)
         if most is not None:  # "which room has the most chairs?"
             return Turn(text, (), (most.as_grounding(),), "ANSWER", most.reply)
         what = describe_request(text)
         if what is not None:
+            what = (mentions or self.mentions).resolve_phrase(what)  # "tell me more about it"
             ans = describe_thing(self.kb, what)  # a clarification it asks is answered by saying it again, narrower
             return Turn(text, (), (ans.as_grounding(),), "ANSWER", ans.reply)
         if not _STATUS.fullmatch(" ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())):

@@ -67,6 +67,10 @@ class Mentions:
             return out
         return [self._resolved(f) if f.question else f for f in out]
 
+    def resolve_phrase(self, span: str, element: str = "SOUGHT_ENTITY") -> str:
+        """``span`` ("it", "about it") naming the last thing mentioned, else ``span`` itself."""
+        return span if self.symbol is None else self._span(element, span)
+
     def _resolved(self, frame: Frame) -> Frame:
         elements = tuple((name, self._span(name, span)) for name, span in frame.elements)
         return frame if elements == frame.elements else replace(frame, elements=elements)

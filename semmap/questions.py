@@ -416,7 +416,18 @@ def describe_request(text: str) -> str | None:
 
 def describe(kb: Any, phrase: str) -> Answer:
     """What the map holds about ``phrase``: for an area its floor, its neighbours and what is in
-    it; for a thing its kind, its room and its own properties (colour, material, state, size)."""
+    it; for a thing its kind, its room and its own properties (colour, material, state, size).
+    The thing described is the answer's referent (what a next "it" is)."""
+    grounded: list[Referent] = []
+    token = _GROUNDED.set(grounded)
+    try:
+        said = _describe(kb, phrase)
+    finally:
+        _GROUNDED.reset(token)
+    return replace(said, referents=tuple(grounded)) if grounded and not said.asks else said
+
+
+def _describe(kb: Any, phrase: str) -> Answer:
     frame = Frame(FrameName.LOCATING, (("SOUGHT_ENTITY", phrase),), "describe", f"describe {phrase}", question=True)
     try:
         s = _symbol(kb, frame, "SOUGHT_ENTITY")

@@ -750,7 +750,7 @@ class RobotSession:
             if not self.dialogue.is_new_command(text):
                 return self._prefixed(lead, self.dialogue.handle(text))
             self.dialogue.pending = None  # a new command instead of the answer: the question is dropped
-        status = self.dialogue.status_turn(text)
+        status = self.dialogue.status_turn(text, self.mentions)
         if status is not None:
             return self._prefixed(lead, status)
         m = _MOVED.match(text)

@@ -359,3 +359,16 @@ def test_which_room_has_the_most_counts_per_room(sessions):
     assert s.handle("which room has the most chairs?").reply == "The living room has the most: four chairs."
     assert s.handle("which room has the most fridges").reply == "The kitchen has the most: one fridge."
     assert s.handle("which room has the most unicorns").reply.startswith("I don't know what unicorns are")
+
+
+def test_tell_me_more_about_it_describes_the_last_thing_talked_about(examples, tmp_path):
+    from semmap.robot import RobotSession
+    world = tmp_path / "w"
+    shutil.copytree(examples["home"], world)
+    kb = WorldKB.open(world)
+    s = RobotSession(kb)
+    s.start()
+    s.handle("where is the sofa?")
+    reply = s.handle("tell me more about it").reply
+    kb.close()
+    assert reply.startswith("The sofa (a sofa, a kind of seat) is in the living room")
