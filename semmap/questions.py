@@ -708,6 +708,13 @@ def _quantity(kb: Any, frame: Frame) -> Answer:
     goal = _count_goal(cls, area)
     a = kb.query_one(goal)
     n = int(a["N"]) if a else 0
+    if area is not None and (cls == "Door" or kb.ask(term("subclass_of", cls, "Door"))):
+        # "how many doors does the lab have": its doors stand on its walls, in either room (door_between/3)
+        doors = {x["D"] for x in kb.query(term("door_between", Var("D"), area, Var("_B")))} | \
+            {x["D"] for x in kb.query(term("door_between", Var("D"), Var("_A"), area))}
+        inside = {x["X"] for x in kb.query(_and(term("located_in", Var("X"), area), term("isa", Var("X"), cls)))}
+        n = len(doors | inside)
+        goal = Compound(";", (term("door_between", Var("X"), area, Var("_B")), term("door_between", Var("X"), Var("_A"), area)))
     noun = _singular(words) if words else class_phrase(cls)
     if n != 1 and " of " in normalise_phrase(phrase):
         # "pieces of furniture": said as the user said it
@@ -727,6 +734,10 @@ def _existence(kb: Any, frame: Frame) -> Answer:
         return _being_located(kb, replace(frame, elements=(("THEME", "what"), ("LOCATION", frame.get("PLACE") or ""))))
     if listing:
         return _list(kb, frame)
+    between = re.match(r"\s*between\s+(.+?)\s+and\s+(.+)$", frame.get("PLACE") or "", re.IGNORECASE)
+    if between:  # "is there a door between the lab and the corridor?": whether the two rooms connect
+        return _adjacency(kb, Frame(FrameName.ADJACENCY, (("FIGURE", between.group(1)), ("GROUND", between.group(2))),
+                                    "is", frame.text, question=True))
     area = _place(kb, frame, "PLACE")
     where = f" in {_the(kb, area)}" if area else ""
     cls = _class(kb, entity)

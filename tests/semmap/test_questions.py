@@ -372,3 +372,10 @@ def test_tell_me_more_about_it_describes_the_last_thing_talked_about(examples, t
     reply = s.handle("tell me more about it").reply
     kb.close()
     assert reply.startswith("The sofa (a sofa, a kind of seat) is in the living room")
+
+
+def test_the_doors_of_a_room_are_those_on_its_walls(sessions):
+    s = sessions["office"]
+    assert s.handle("how many doors does the lab have").reply == "There is one door in the lab."
+    assert s.handle("is there a door between the lab and the corridor?").reply.startswith(
+        "Yes, the lab connects to the corridor through the door between the corridor and the lab")
