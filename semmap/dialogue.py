@@ -160,6 +160,9 @@ def _joined_cannots(said: list[str]) -> list[str]:
     return out
 
 
+_THIS_ROOM = re.compile(r"(?:(?:which|what)\s+(?:room|place|area)\s+is\s+this|what(?:'s|\s+is)\s+this\s+(?:room|place|area)|"
+                        r"what(?:'s|\s+is)\s+the\s+name\s+of\s+this\s+(?:room|place|area)|where\s+are\s+we(?:\s+now)?|"
+                        r"(?:which|what)\s+(?:room|place|area)\s+are\s+we\s+in(?:\s+now)?|what\s+room\s+am\s+i\s+in)")
 _STATUS = re.compile(r"(?:what are you doing|what(?:'s| is) going on|are you busy|what are you up to|status)")
 
 
@@ -231,6 +234,12 @@ class Dialogue:
         """The answer to "what are you doing?" (the executor's ``status()``) or to "tell me about
         the kitchen" (:func:`semmap.questions.describe`; "it" is the last thing ``mentions``, by
         default the dialogue's own, noted), or None for other text."""
+        plain = " ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())
+        if _THIS_ROOM.fullmatch(plain):  # "which room is this?", "where are we?": the robot's own room
+            where = answer(self.kb, Frame(FrameName.LOCATING, (("SOUGHT_ENTITY", "you"),), "where", text, question=True))
+            room = re.match(r"I am in (the .+?), at (\(.+\))\.$", where.reply)
+            reply = f"This is {room.group(1)} (I am at {room.group(2)})." if room else where.reply
+            return Turn(text, (), (where.as_grounding(),), "ANSWER", reply)
         most = most_in_a_room(self.kb, text)
         if most is not None:  # "which room has the most chairs?"
             return Turn(text, (), (most.as_grounding(),), "ANSWER", most.reply)

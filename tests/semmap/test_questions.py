@@ -379,3 +379,12 @@ def test_the_doors_of_a_room_are_those_on_its_walls(sessions):
     assert s.handle("how many doors does the lab have").reply == "There is one door in the lab."
     assert s.handle("is there a door between the lab and the corridor?").reply.startswith(
         "Yes, the lab connects to the corridor through the door between the corridor and the lab")
+
+
+@pytest.mark.parametrize("text", ["which room is this?", "what room are we in?", "what's the name of this room",
+                                  "where are we?"])
+def test_this_room_is_the_robots_room(sessions, text):
+    s = sessions["office"]
+    where = s.handle("where are you?").reply  # "I am in the corridor, at (x, y)."
+    room = where.split(" in ", 1)[1].split(",")[0]
+    assert s.handle(text).reply.startswith(f"This is {room} (I am at (")
