@@ -166,6 +166,17 @@ _THIS_ROOM = re.compile(r"(?:(?:which|what)\s+(?:room|place|area)\s+is\s+this|wh
 _STATUS = re.compile(r"(?:what are you doing|what(?:'s| is) going on|are you busy|what are you up to|status)")
 
 
+_WISH = re.compile(r"\s*(?:so\s+|well\s+|ok(?:ay)?\s+|um\s+)?(?:i|we)\s*(?:want|need|have|would\s+like|'d\s+like|must)\s+to\s+"
+                   r"(?:go|get|walk|head)\s+(?P<goal>(?:back\s+)?(?:to|into|towards)\s+.+)", re.IGNORECASE)
+
+
+def as_wish(text: str) -> str | None:
+    """"i want to go to the kitchen", "we need to get to the lab": the speaker wants to be taken
+    there, read as "take me to the kitchen" (None for any other text)."""
+    m = _WISH.fullmatch(text or "")
+    return f"take me {m.group('goal')}" if m else None
+
+
 def social_reply(text: str) -> str | None:
     """The reply to a greeting, a thank-you, a goodbye or a request for help said on its own
     ("hello robot", "thanks!", "what can you do?"), or None for anything else."""
@@ -258,7 +269,7 @@ class Dialogue:
         if status is not None:
             return status
         try:
-            frames = self.parser.parse(text, Context.MOTION)
+            frames = self.parser.parse(as_wish(text) or text, Context.MOTION)
         except ParseError as exc:
             social = social_reply(text)
             if social is not None:

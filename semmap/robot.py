@@ -47,7 +47,7 @@ from mapping.occupancy import MapError
 from mapping.planning import NoRouteError, plan_route
 from mapping.tags import ObjectTag, Tags, words
 from semmap.behaviour import Condition, PetriNet, Place, PlanRun, State, Action, default_plan
-from semmap.dialogue import Dialogue, Turn, with_unknown
+from semmap.dialogue import Dialogue, Turn, as_wish, with_unknown
 from semmap.mentions import Mentions
 from semmap.nearby import come_here, go_back, is_come_here, is_going_back, is_leaving, is_short_move, leave, move
 from semmap.questions import about_the_map
@@ -757,7 +757,7 @@ class RobotSession:
         if m:
             return self._prefixed(lead, self._moved(text, m.group("theme"), m.group("loc")))
         try:
-            frames = self.parser.parse(text)
+            frames = self.parser.parse(as_wish(text) or text)  # "i want to go to the lab": take me there
         except ParseError:
             return self._prefixed(lead, self.dialogue.handle(text))
         return self._act(text, frames, lead)

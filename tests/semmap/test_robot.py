@@ -358,3 +358,10 @@ def test_a_sequence_inspects_on_the_robot_and_says_what_it_cannot_do_once(office
     assert replies[2].count("I cannot") == 1 and "I cannot pick things up or bring things: " in replies[2]
     assert replies[3] == "I am standing in the lab, waiting for a command."
     assert replies[5] == "I am following you in the lab."
+
+
+def test_i_want_to_go_somewhere_is_a_wish_to_be_taken_there(office):
+    replies, s = _talk(office, ["i want to go to the meeting room", "i want you to go to the lab"])
+    s.kb.close()
+    assert replies[1].startswith("Come with me. I am in the meeting room")
+    assert replies[2].startswith("I am in the lab")  # a command to the robot, not a wish of the speaker
