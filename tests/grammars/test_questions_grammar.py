@@ -92,3 +92,9 @@ def test_framenet_frames_and_path_and_manner(text, frame, elements):
 def test_a_noun_that_is_a_framenet_verb_stays_a_noun():
     frames = parse("i need my watch find it please")
     assert [f.name.value for f in frames] == ["LOCATING"]
+
+
+def test_remind_me_asks_as_tell_me_does():
+    from grammars.parser import parse as _parse
+    (f,) = _parse("remind me where the kettle is")
+    assert (f.name.value, f.get("SOUGHT_ENTITY"), f.question) == ("LOCATING", "the kettle", True)
