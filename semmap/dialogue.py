@@ -41,7 +41,7 @@ from kb.grounding import (Action, Grounding, Referent, ground, ground_phrase, le
 from kb.terms import Compound
 from semmap.mentions import Mentions
 from semmap.question_fallback import Guess, guess, understood
-from semmap.questions import about_the_map, answer, describe_request, most_in_a_room
+from semmap.questions import about_the_map, answer, describe_request, most_in_a_room, what_i_see
 from semmap.questions import describe as describe_thing
 
 __all__ = ["Executor", "ReportingExecutor", "Turn", "Dialogue"]
@@ -251,6 +251,9 @@ class Dialogue:
             room = re.match(r"I am in (the .+?), at (\(.+\))\.$", where.reply)
             reply = f"This is {room.group(1)} (I am at {room.group(2)})." if room else where.reply
             return Turn(text, (), (where.as_grounding(),), "ANSWER", reply)
+        seen = what_i_see(self.kb, text)
+        if seen is not None:  # "what can you see?"
+            return Turn(text, (), (seen.as_grounding(),), "ANSWER", seen.reply)
         most = most_in_a_room(self.kb, text)
         if most is not None:  # "which room has the most chairs?"
             return Turn(text, (), (most.as_grounding(),), "ANSWER", most.reply)

@@ -44,7 +44,7 @@ from kb.grounding import singular as _singular
 from kb.terms import Compound, Var, term
 
 __all__ = ["Answer", "answer", "goal_of", "about_the_map", "FACT_FRAMES", "NEAR_METRES", "Router", "neighbours",
-           "describe", "describe_request", "most_in_a_room"]
+           "describe", "describe_request", "most_in_a_room", "what_i_see"]
 
 #: frames a statement of a fact gives (not a question): "the heater is on", "the chair is green"
 FACT_FRAMES = frozenset({FrameName.STATE_OF_ENTITY, FrameName.COLOR, FrameName.SUBSTANCE})
@@ -405,6 +405,41 @@ def most_in_a_room(kb: Any, text: str) -> Answer | None:
                          f"{'has' if len(rooms) == 1 else 'have'} the {m.group('how').lower()}: "
                          f"{_NUMBERS[best] if best < len(_NUMBERS) else best} {what}.",
                   _count_goal(cls or "PhysicalObject", rooms[0]))
+
+
+SEE_METRES = 4.5
+"""How far the robot's camera sees a thing ("what can you see?"): the dot detector's range."""
+
+_SEE = re.compile(r"(?:what\s+(?:can|do)\s+you\s+see(?:\s+(?:now|around\s+you|from\s+here))?|look\s+around|"
+                  r"what(?:'s|\s+is)\s+around\s+you|what\s+is\s+near\s+you|what(?:'s|\s+is)\s+(?:in\s+)?front\s+of\s+you)"
+                  r"[\s?.!]*", re.IGNORECASE)
+
+
+def what_i_see(kb: Any, text: str) -> Answer | None:
+    """"what can you see?", "look around": the things of the robot's room within
+    :data:`SEE_METRES` of it, nearest first (None for other text)."""
+    if not _SEE.fullmatch(" ".join((text or "").split())):
+        return None
+    frame = Frame(FrameName.BEING_LOCATED, (("THEME", "what"), ("LOCATION", "near you")), "what", text, question=True)
+    xy = _robot_pose(kb)
+    if xy is None:
+        return Answer(frame, "I do not know where I am: the map has no pose of mine yet.")
+    area = _area_at(kb, *xy)
+    goal = _and(term("robot_pose", Var("Me")), term("located_in", Var("X"), area or Var("_A")),
+                term("object", Var("X"), Var("P"), Var("_Q")))
+    _, found = _things_in(kb, area) if area else (None, [])
+    near = []
+    for sym in found:
+        a = kb.query_one(term("object", sym, Var("P"), Var("_Q")))
+        if a and isinstance(a["P"], Compound):
+            d = math.hypot(float(a["P"].args[0]) - xy[0], float(a["P"].args[1]) - xy[1])
+            if d <= SEE_METRES:
+                near.append((d, sym))
+    where = f"in {_the(kb, area)}" if area else "here"
+    if not near:
+        return Answer(frame, f"I see nothing I know {where} within {SEE_METRES:g} m of me.", goal)
+    return Answer(frame, f"Around me {where}, within {SEE_METRES:g} m: {_objects_group(kb, [s for _, s in sorted(near)])}.",
+                  goal)
 
 
 def describe_request(text: str) -> str | None:

@@ -388,3 +388,17 @@ def test_this_room_is_the_robots_room(sessions, text):
     where = s.handle("where are you?").reply  # "I am in the corridor, at (x, y)."
     room = where.split(" in ", 1)[1].split(",")[0]
     assert s.handle(text).reply.startswith(f"This is {room} (I am at (")
+
+
+def test_what_can_you_see_is_what_is_near_the_robot_in_its_room(sessions):
+    s = sessions["home"]
+    here = s.handle("where are you?").reply.split(" in ", 1)[1].split(",")[0]
+    reply = s.handle("what can you see?").reply
+    assert reply.startswith(f"Around me in {here}, within 4.5 m: ") or reply.startswith(f"I see nothing I know in {here}")
+    assert s.handle("look around").reply == reply
+
+
+def test_a_condition_said_last_is_no_part_of_the_goal(sessions):
+    from grammars.parser import parse as _parse
+    (f,) = _parse("could you maybe go to the meeting room if you have time")
+    assert (f.name.value, f.get("GOAL")) == ("MOTION", "to the meeting room")
