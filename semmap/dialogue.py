@@ -193,7 +193,13 @@ def with_unknown(turn: Turn, frames: list[Frame]) -> Turn:
     unknown = getattr(frames, "unknown", ())
     if not unknown:
         return turn
-    return replace(turn, reply=turn.reply + "".join(f" I don't know how to {u}." for u in unknown))
+    return replace(turn, reply=turn.reply + "".join(f" I don't know how to {_to_you(u)}." for u in unknown))
+
+
+def _to_you(words: str) -> str:
+    """The user's words said back to them: "tell me what is there" -> "tell you what is there"."""
+    swap = {"me": "you", "my": "your", "mine": "yours", "myself": "yourself", "us": "you", "our": "your"}
+    return re.sub(r"\b(me|my|mine|myself|us|our)\b", lambda m: swap[m.group(1).lower()], words, flags=re.IGNORECASE)
 
 
 class Dialogue:
@@ -297,7 +303,33 @@ class Dialogue:
             return self._run(text, [_confirmed(frames[0])])  # "go to": asks where, nothing to confirm
         if any(f.proposed for f in frames):
             return self._propose(text, frames)
-        return with_unknown(self._run(text, self.mentions.resolve(frames)), frames)
+        return self._with_unknown(self._run(text, self.mentions.resolve(frames)), frames)
+
+    def _with_unknown(self, turn: Turn, frames: list[Frame]) -> Turn:
+        """:func:`with_unknown`, except that a clause no command grammar took but that is a
+        question ("go to the lab and tell me what is there") is answered, after the commands
+        (its "there" / "it" is what they were about)."""
+        unknown = list(getattr(frames, "unknown", ()))
+        answered: list[str] = []
+        rest = []
+        for u in unknown:
+            self.mentions.note(turn)
+            place = self.mentions.resolve_phrase("there", "LOCATION")
+            said = re.sub(r"\bthere\s*[?.!]*$", f"in {place}", u) if place != "there" else u  # "... what is there"
+            try:
+                asked = self.parser.parse(said, Context.QUESTION)
+            except ParseError:
+                asked = []
+            if asked and all(f.question for f in asked):
+                for f in self.mentions.resolve(asked):
+                    answered.append(answer(self.kb, f, routes=self.routes).reply)
+            else:
+                rest.append(u)
+        if answered:
+            turn = replace(turn, reply=" ".join([turn.reply, *answered]))
+        if not rest:
+            return turn
+        return replace(turn, reply=turn.reply + "".join(f" I don't know how to {_to_you(u)}." for u in rest))
 
     def _guessed_question(self, text: str, guessed: Guess) -> Turn:
         """The answer to a question no grammar accepts, read from its cues, saying what was

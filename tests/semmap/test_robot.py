@@ -365,3 +365,10 @@ def test_i_want_to_go_somewhere_is_a_wish_to_be_taken_there(office):
     s.kb.close()
     assert replies[1].startswith("Come with me. I am in the meeting room")
     assert replies[2].startswith("I am in the lab")  # a command to the robot, not a wish of the speaker
+
+
+def test_a_question_after_a_command_is_answered_about_where_the_robot_went(office):
+    replies, s = _talk(office, ["go to the lab and tell me what is there", "go to the meeting room and clean the table"])
+    s.kb.close()
+    assert replies[1].startswith("I am in the lab") and "In the lab there are " in replies[1]
+    assert replies[2].endswith("I don't know how to clean the table.")
