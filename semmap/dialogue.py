@@ -177,11 +177,15 @@ def as_wish(text: str) -> str | None:
     return f"take me {m.group('goal')}" if m else None
 
 
+def _plain(text: str) -> str:
+    """``text`` in lower case, its punctuation (but apostrophes) dropped, single spaces."""
+    return " ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())
+
+
 def social_reply(text: str) -> str | None:
     """The reply to a greeting, a thank-you, a goodbye or a request for help said on its own
     ("hello robot", "thanks!", "what can you do?"), or None for anything else."""
-    words = re.sub(r"[^\w' ]+", " ", text.lower())
-    words = " ".join(w for w in words.split() if w not in ("robot", "please", "oh", "ok", "okay", "so"))
+    words = " ".join(w for w in _plain(text).split() if w not in ("robot", "please", "oh", "ok", "okay", "so"))
     for pattern, reply in _SOCIAL:
         if pattern.fullmatch(words):
             return reply.format(can=CAN_DO)
@@ -251,7 +255,7 @@ class Dialogue:
         """The answer to "what are you doing?" (the executor's ``status()``) or to "tell me about
         the kitchen" (:func:`semmap.questions.describe`; "it" is the last thing ``mentions``, by
         default the dialogue's own, noted), or None for other text."""
-        plain = " ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())
+        plain = _plain(text)
         if _THIS_ROOM.fullmatch(plain):  # "which room is this?", "where are we?": the robot's own room
             where = answer(self.kb, Frame(FrameName.LOCATING, (("SOUGHT_ENTITY", "you"),), "where", text, question=True))
             room = re.match(r"I am in (the .+?), at (\(.+\))\.$", where.reply)
@@ -268,7 +272,7 @@ class Dialogue:
             what = (mentions or self.mentions).resolve_phrase(what)  # "tell me more about it"
             ans = describe_thing(self.kb, what)  # a clarification it asks is answered by saying it again, narrower
             return Turn(text, (), (ans.as_grounding(),), "ANSWER", ans.reply)
-        if not _STATUS.fullmatch(" ".join(re.sub(r"[^\w' ]+", " ", text.lower()).split())):
+        if not _STATUS.fullmatch(plain):
             return None
         status = getattr(self.executor, "status", None)
         return Turn(text, action="NONE", reply=status() if status else "I am waiting for a command.")

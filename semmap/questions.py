@@ -453,13 +453,7 @@ def describe(kb: Any, phrase: str) -> Answer:
     """What the map holds about ``phrase``: for an area its floor, its neighbours and what is in
     it; for a thing its kind, its room and its own properties (colour, material, state, size).
     The thing described is the answer's referent (what a next "it" is)."""
-    grounded: list[Referent] = []
-    token = _GROUNDED.set(grounded)
-    try:
-        said = _describe(kb, phrase)
-    finally:
-        _GROUNDED.reset(token)
-    return replace(said, referents=tuple(grounded)) if grounded and not said.asks else said
+    return _noting_referents(_describe, kb, phrase)
 
 
 def _describe(kb: Any, phrase: str) -> Answer:
@@ -649,9 +643,12 @@ def _read_again(kb: Any, frame: Frame) -> Frame | None:
                  frame.lexical_unit, frame.text, question=True)
 
 
-def _reread(kb: Any, frame: Frame) -> Answer:
-    """The answer to a yes/no question :func:`_read_again` read again."""
-    return _adjacency(kb, frame) if frame.name is FrameName.ADJACENCY else _is_it_there(kb, frame)
+def _state_question(kb: Any, frame: Frame, routes: Router | None) -> Answer:
+    """"is the window open?", or the question :func:`_read_again` finds it really is."""
+    again = _read_again(kb, frame)
+    if again is None:
+        return _yes_no(kb, frame, routes)
+    return _adjacency(kb, again) if again.name is FrameName.ADJACENCY else _is_it_there(kb, again)
 
 
 def _is_it_there(kb: Any, frame: Frame) -> Answer:
@@ -1259,10 +1256,15 @@ def answer(kb: Any, frame: Frame, *, routes: Router | None = None) -> Answer:
     (:attr:`Answer.asks`) or says what the robot does not know.  The things the
     elements named are the answer's :attr:`Answer.referents`.
     """
+    return _noting_referents(_answer, kb, frame, routes)
+
+
+def _noting_referents(how: Callable[..., Answer], *args: Any) -> Answer:
+    """``how(*args)`` with the things its elements grounded as the answer's referents."""
     grounded: list[Referent] = []
     token = _GROUNDED.set(grounded)
     try:
-        said = _answer(kb, frame, routes)
+        said = how(*args)
     finally:
         _GROUNDED.reset(token)
     return replace(said, referents=tuple(grounded)) if grounded and not said.asks else said
@@ -1305,7 +1307,7 @@ _ANSWERS: dict[FrameName, Callable[[Any, Frame, Router | None], Answer]] = {
     FrameName.EXISTENCE: lambda kb, f, r: _existence(kb, f),
     FrameName.QUANTITY: lambda kb, f, r: _quantity(kb, f),
     FrameName.STATE_OF_ENTITY: lambda kb, f, r: _either(_yes_no(kb, f, r)) if f.lexical_unit == "or"
-    else _reread(kb, _read_again(kb, f)) if _read_again(kb, f) else _yes_no(kb, f, r),
+    else _state_question(kb, f, r),
     FrameName.COLOR: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("COLOR")) else _yes_no(kb, f),
     FrameName.SUBSTANCE: lambda kb, f, r: _attribute(kb, f) if _asks_value(f.get("SUBSTANCE")) else _yes_no(kb, f),
     FrameName.DIMENSION: lambda kb, f, r: _dimension(kb, f),
