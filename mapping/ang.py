@@ -86,7 +86,10 @@ class AugmentedNavigationGraph:
            ``doorway_rejoin``: a whole place made in a doorway, just past the
            line, joins the same-label place the robot came from through the door
            when the room past the door has a place of its own
-           (:func:`mapping.placedoors.rejoin_doorway_places`).
+           (:func:`mapping.placedoors.rejoin_doorway_places`); ``door_rooms``
+           (with ``frame_xy``): a room entered and left through one door that no
+           place holds mostly gets its vertices back as a place
+           (:func:`mapping.placedoors.keep_door_rooms`).
            Eq. (4) still counts every transition: the door is an edge between
            the two places.
 
@@ -145,6 +148,10 @@ class AugmentedNavigationGraph:
             if params.doorway_rejoin:  # links across the door lines too: where the robot came from
                 through = (_temporal_links(tam, labels, associations, frame_labels) if params.temporal else np.zeros((n, n), bool)) | (tam + tam.T > 0)
                 labelled = placedoors.rejoin_doorway_places(labelled, xy, doors, through, linking_tam + linking_tam.T > 0)
+            if params.door_rooms and frame_xy is not None and associations is not None and frame_labels is not None \
+                    and len(frame_xy) == len(associations) == len(frame_labels):
+                rooms = placedoors.door_rooms(np.asarray(frame_xy, float), doors)
+                labelled = placedoors.keep_door_rooms(labelled, xy, doors, associations, rooms, frame_labels)
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []

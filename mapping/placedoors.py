@@ -10,7 +10,9 @@ these helpers so that
   (:func:`door_epochs`, :func:`transitions_across`),
 * no absorption joins two places whose only transitions cross a door line (the TAM it
   looks at has those transitions removed), and
-* every place is split where its MST crosses a door line (:func:`split_at_doors`).
+* every place is split where its MST crosses a door line (:func:`split_at_doors`);
+* a place made in a doorway joins its own (:func:`rejoin_doorway_places`), and a room
+  entered and left through one door keeps a place (:func:`door_rooms`, :func:`keep_door_rooms`).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 from mapping.spanning import components, mst_edges
 
 __all__ = ["JAMB", "door_array", "crosses", "crossings", "door_parity", "door_epochs", "transitions_across", "split_at_doors",
-           "rejoin_doorway_places"]
+           "rejoin_doorway_places", "door_rooms", "keep_door_rooms"]
 
 
 JAMB = 0.5
@@ -209,3 +211,79 @@ def rejoin_doorway_places(parts: list[tuple[str, list[int]]], xy: np.ndarray, do
             parts[k] = []
     return [(lab, p) for lab, p in zip(labels, parts) if p]
 
+
+
+def door_rooms(frame_xy: np.ndarray, doors: np.ndarray) -> tuple[np.ndarray, list[tuple[int, bool]]]:
+    """((frames,) int: the room behind a door each frame was in, numbered from 0, or -1; each room's (line, side)).
+
+    A room behind a door is where the robot went when it crossed a door line and the next
+    door line it crossed was the same one, back (in through a door and out through it): the
+    frames after the first crossing up to the second are in the room on the far side of
+    that line.  Visits through one line into one side are one room.  Frames on no such
+    round trip (the corridor between two rooms, a room left by another door) are -1.
+    A room's side is True when it lies left of its line (:func:`_side`).
+    """
+    fxy = np.asarray(frame_xy, float).reshape(-1, 2)
+    out = np.full(len(fxy), -1, np.int64)
+    if len(fxy) < 2 or not len(doors):
+        return out, []
+    hits = crossings(fxy[:-1], fxy[1:], doors)
+    steps = np.flatnonzero(hits.any(axis=1))
+    rooms: dict[tuple[int, bool], int] = {}
+    for a, b in zip(steps[:-1], steps[1:]):
+        la, lb = np.flatnonzero(hits[a]), np.flatnonzero(hits[b])
+        if len(la) != 1 or len(lb) != 1 or la[0] != lb[0]:
+            continue
+        line = int(la[0])
+        side = bool(_side(fxy[a + 1:a + 2], doors[line:line + 1])[0, 0])
+        out[a + 1:b + 1] = rooms.setdefault((line, side), len(rooms))
+    return out, list(rooms)
+
+
+def keep_door_rooms(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np.ndarray, associations: Sequence[int],
+                    rooms: tuple[np.ndarray, list[tuple[int, bool]]], frame_labels: Sequence[str],
+                    min_vertices: int = 2) -> list[tuple[str, list[int]]]:
+    """The ``door_rooms`` rule: every room the robot entered through a door keeps a place of its own.
+
+    A vertex belongs to the room behind a door (:func:`door_rooms`) most of its frames
+    were in, if any.  A room with at least ``min_vertices`` vertices none of whose places
+    lies mostly in it gets back, as one place labelled by the most frequent voted label of
+    their frames, the vertices held by places whose other vertices lie mostly on the far
+    side of its door line (places of the room next door: an MST edge through the wall
+    beside the door, or a patch absorbed across it, put them there), when those are most
+    of its vertices.  (A room also entered another way has vertices of its own on its side
+    of the line, in the place that holds its vertices: left alone.)
+    ``rooms``: :func:`door_rooms` of the frames; ``xy``: the vertices.  Parts are
+    (label, vertices ascending); new places come last.
+    """
+    regions, keys = rooms
+    assoc = np.asarray(associations, np.int64)
+    seen = assoc >= 0
+    if not seen.any() or regions.max(initial=-1) < 0:
+        return parts
+    votes = np.zeros((len(xy), int(regions.max()) + 2), np.int64)  # column 0: on no round trip
+    np.add.at(votes, (assoc[seen], regions[seen] + 1), 1)
+    has = votes.sum(1) > 0
+    region_of = np.where(has, votes.argmax(1) - 1, -1)
+    out = [(lab, list(p)) for lab, p in parts]
+    for r in range(votes.shape[1] - 1):
+        mine = set(np.flatnonzero(region_of == r).tolist())
+        if len(mine) < min_vertices:
+            continue
+        if any(2 * sum(v in mine for v in p) > len(p) for _, p in out if p):
+            continue
+        line, side = keys[r]
+        taken: set[int] = set()
+        for _, p in out:
+            held = mine.intersection(p)
+            others = [v for v in p if v not in mine]
+            # A place whose other vertices lie mostly past the door line is the room next door's.
+            if held and 2 * int((_side(xy[others], doors[line:line + 1])[:, 0] != side).sum()) > len(others):
+                taken |= held
+        if len(taken) < min_vertices or 2 * len(taken) <= len(mine):
+            continue
+        frames = np.flatnonzero(seen & (regions == r) & np.isin(assoc, list(taken)))
+        names, counts = np.unique([frame_labels[k] for k in frames], return_counts=True)
+        out = [(lab, [v for v in p if v not in taken]) for lab, p in out]
+        out.append((str(names[np.argmax(counts)]), sorted(taken)))
+    return [(lab, p) for lab, p in out if p]

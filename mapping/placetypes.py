@@ -111,6 +111,13 @@ class PlaceGraphParams:
             robot went to or came from, across the door or not
             (:func:`mapping.placedoors.rejoin_doorway_places`); without it such a
             place stays on its own in the room past the door, with the wrong label.
+        door_rooms: the ``door_rooms`` rule (with ``door_split`` and ``door_lines``):
+            a room the robot entered through a door and left through the same door
+            (:func:`mapping.placedoors.door_rooms`) whose vertices no place holds
+            mostly (an MST edge through the wall beside the door, or absorption,
+            put them into the place of the room next door) gets them back as a
+            place of its own, labelled by its frames' most frequent vote
+            (:func:`mapping.placedoors.keep_door_rooms`).
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -137,6 +144,7 @@ class PlaceGraphParams:
     door_split: bool = True
     door_association: bool = True
     doorway_rejoin: bool = True
+    door_rooms: bool = True
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -214,6 +222,7 @@ EXTRA_RULES: dict[str, dict[str, object]] = {
     "door_split": {"door_split": False},
     "door_association": {"door_association": False},
     "doorway_rejoin": {"doorway_rejoin": False},
+    "door_rooms": {"door_rooms": False},
 }
 """The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
 
@@ -229,13 +238,14 @@ looks only at vertices within ``novelty_reach``; ``gated_association``: see
 of ``door_lines`` (nothing without door lines); ``door_association``: a vertex left behind a door
 line is not where the robot is (novelty, association, own-margin cover; nothing without door
 lines); ``doorway_rejoin``: a place made in a doorway, just past the door line, joins the
-same-label place the robot came from (with ``door_split`` and door lines only).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+same-label place the robot came from (with ``door_split`` and door lines only); ``door_rooms``:
+a room entered and left through one door keeps a place of its own (same conditions).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
 ``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``,
 ``own_margin`` (only where the LSTM has a vertex within T_delta), ``door_split``,
-``door_association`` and ``doorway_rejoin`` on; :data:`DEFAULT_OFF`
+``door_association``, ``doorway_rejoin`` and ``door_rooms`` on; :data:`DEFAULT_OFF`
 lists the two it leaves off."""
 
 
