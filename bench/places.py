@@ -25,7 +25,8 @@ Prints, each figure beside its baseline or the paper's:
    line), standing for "the user tagged every door" (paper 000's door tags); every
    configuration gets them except ``paper_only`` and ``default_without_doors`` (the
    default with no door known, which is also the default less ``door_split``,
-   ``door_association``, ``doorway_rejoin`` and ``door_rooms``, the four rules that use door lines);
+   ``door_association``, ``doorway_rejoin``, ``door_rooms`` and ``door_room_vote``, the five rules
+   that use door lines);
    failing checks counted per check, per plan and seed, and which configurations are at
    least as good as paper-only on every run and every check (summed).  The rules were
    first made on FIRST_DEVELOPMENT_PLANS (Freiburg52_scan, office_a).  By issue 16 the
@@ -252,7 +253,7 @@ def configurations(extra_rules=None, only=None):
     out["default_without_doors"] = base  # no door lines given (ang_suite): the door_split rule does nothing
     for rule, off in EXTRA_RULES.items():
         if rule == "door_split":
-            continue  # the same as default_without_doors (door_association, doorway_rejoin and door_rooms keep their own lines)
+            continue  # the same as default_without_doors (the other rules that use door lines keep their own lines)
         if rule in DEFAULT_OFF:
             out[f"default_with_{rule}"] = dataclasses.replace(base, **DEFAULT_OFF[rule])
         else:

@@ -324,7 +324,8 @@ class PlaceGraphBuilder:
                                self.params.novelty_reach, math.nan if self.params.claim_margin is None else self.params.claim_margin, self.params.interpose_min,
                                float(self.params.assoc_gate), float(self.params.interpose), float(self.params.paper_only),
                                float(self.params.claim_where_covered), float(self.params.absorb_same_label), float(self.params.door_split),
-                               float(self.params.door_association), float(self.params.doorway_rejoin), float(self.params.door_rooms)]),
+                               float(self.params.door_association), float(self.params.doorway_rejoin), float(self.params.door_rooms),
+                               float(self.params.door_room_vote)]),
             door_lines=np.asarray(self.params.door_lines, float).reshape(-1, 4),
             lstm_xy=self._xy[:n],
             lstm_label=np.asarray([self.classes.index(v.label) for v in self.vertices], np.int64),
@@ -373,12 +374,13 @@ class PlaceGraphBuilder:
                 door_association = bool(values[18]) if len(values) > 18 else PlaceGraphParams.door_association
                 doorway_rejoin = bool(values[19]) if len(values) > 19 else PlaceGraphParams.doorway_rejoin
                 door_rooms = bool(values[20]) if len(values) > 20 else PlaceGraphParams.door_rooms
+                door_room_vote = bool(values[21]) if len(values) > 21 else PlaceGraphParams.door_room_vote
                 doors = tuple(((a, b), (c, d)) for a, b, c, d in z["door_lines"].tolist()) if "door_lines" in z else ()
                 b = cls(classes, PlaceGraphParams(t_delta=t_delta, t_lstm=t_lstm, window=int(window), assoc_radius=radius, fence_k=k, min_split=split,
                                                   absorb_reach=reach, burst_travel=burst, temporal=temporal, novelty_reach=novelty, claim_margin=claim,
                                                   interpose_min=interpose, assoc_gate=gate, interpose=interposition, claim_where_covered=covered,
                                                   absorb_same_label=same_label, door_lines=doors, door_split=door_split,
-                                                  door_association=door_association, doorway_rejoin=doorway_rejoin, door_rooms=door_rooms,
+                                                  door_association=door_association, doorway_rejoin=doorway_rejoin, door_rooms=door_rooms, door_room_vote=door_room_vote,
                                                   paper_only=paper))
                 xy, labels, frames, hist, tam = z["lstm_xy"], z["lstm_label"], z["lstm_frame"], z["lstm_hist"], z["tam"]
                 for (x, y), lab, fr, h in zip(xy, labels, frames, hist):

@@ -287,3 +287,57 @@ def keep_door_rooms(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: n
         out = [(lab, [v for v in p if v not in taken]) for lab, p in out]
         out.append((str(names[np.argmax(counts)]), sorted(taken)))
     return [(lab, p) for lab, p in out if p]
+
+
+def _line_distance(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """(k,) metres from each point to the segment ``line`` ((2, 2))."""
+    c, d = line[0], line[1]
+    u = d - c
+    t = np.clip(((pts - c) * u).sum(-1) / max(float((u * u).sum()), 1e-12), 0.0, 1.0)
+    gap = pts - (c + t[:, None] * u)
+    return np.hypot(gap[:, 0], gap[:, 1])
+
+
+def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, associations: Sequence[int],
+                    rooms: tuple[np.ndarray, list[tuple[int, bool]]], frame_labels: Sequence[str], frame_xy: np.ndarray,
+                    depth: float = 1.0) -> list[tuple[str, list[int]]]:
+    """The ``door_room_vote`` rule: the places wholly inside a room entered and left through one door are one place,
+    of the label most of the room's frames away from the door voted.
+
+    As the robot steps into a room, and as it turns to leave, its camera still sees the
+    place behind the door: the frames within ``depth`` metres of the door line vote for
+    the corridor, and a small room's entrance becomes a place of the corridor's label
+    beside the room's own.  A room behind a door (:func:`door_rooms`: in through a door
+    line and out through it, no other line crossed) has no other door line inside, so
+    its places (those all of whose vertices belong to it, as in :func:`keep_door_rooms`)
+    are joined, and labelled by the vote of its frames farther than ``depth`` from the
+    door line (all its frames when none is).  Parts are (label, vertices ascending);
+    a joined place takes the position of its first part.
+    """
+    regions, keys = rooms
+    assoc = np.asarray(associations, np.int64)
+    seen = assoc >= 0
+    if not seen.any() or regions.max(initial=-1) < 0:
+        return parts
+    n = 1 + max((max(p) for _, p in parts if p), default=-1)
+    votes = np.zeros((n, int(regions.max()) + 2), np.int64)
+    ok = seen & (assoc < n)
+    np.add.at(votes, (assoc[ok], regions[ok] + 1), 1)
+    region_of = np.where(votes.sum(1) > 0, votes.argmax(1) - 1, -1)
+    fxy = np.asarray(frame_xy, float).reshape(-1, 2)
+    out = [(lab, list(p)) for lab, p in parts]
+    for r, (line, _) in enumerate(keys):
+        inside = [k for k, (_, p) in enumerate(out) if p and all(region_of[v] == r for v in p)]
+        if not inside:
+            continue
+        frames = np.flatnonzero(regions == r)
+        deep = frames[_line_distance(fxy[frames], doors[line]) > depth]
+        names, counts = np.unique([frame_labels[k] for k in (deep if len(deep) else frames)], return_counts=True)
+        label = str(names[np.argmax(counts)])
+        if len(inside) == 1 and out[inside[0]][0] == label:
+            continue
+        joined = sorted(v for k in inside for v in out[k][1])
+        out[inside[0]] = (label, joined)
+        for k in inside[1:]:
+            out[k] = (out[k][0], [])
+    return [(lab, p) for lab, p in out if p]

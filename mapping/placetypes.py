@@ -118,6 +118,12 @@ class PlaceGraphParams:
             put them into the place of the room next door) gets them back as a
             place of its own, labelled by its frames' most frequent vote
             (:func:`mapping.placedoors.keep_door_rooms`).
+        door_room_vote: the ``door_room_vote`` rule (same conditions): the places
+            lying wholly in such a room are joined into one, labelled by the most
+            frequent vote of the room's frames more than 1 m from its door line (the
+            entrance's frames see the corridor through the door; a small room's
+            entrance otherwise becomes a corridor place, or takes the room's place,
+            :func:`mapping.placedoors.vote_door_rooms`).
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -145,6 +151,7 @@ class PlaceGraphParams:
     door_association: bool = True
     doorway_rejoin: bool = True
     door_rooms: bool = True
+    door_room_vote: bool = True
     paper_only: bool = False
 
     def __post_init__(self) -> None:
@@ -223,6 +230,7 @@ EXTRA_RULES: dict[str, dict[str, object]] = {
     "door_association": {"door_association": False},
     "doorway_rejoin": {"doorway_rejoin": False},
     "door_rooms": {"door_rooms": False},
+    "door_room_vote": {"door_room_vote": False},
 }
 """The rules semmap adds to paper 001's, each by name -> the field values that turn it off.
 
@@ -239,13 +247,14 @@ of ``door_lines`` (nothing without door lines); ``door_association``: a vertex l
 line is not where the robot is (novelty, association, own-margin cover; nothing without door
 lines); ``doorway_rejoin``: a place made in a doorway, just past the door line, joins the
 same-label place the robot came from (with ``door_split`` and door lines only); ``door_rooms``:
-a room entered and left through one door keeps a place of its own (same conditions).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+a room entered and left through one door keeps a place of its own (same conditions);
+``door_room_vote``: that room's places are one, of its deep frames' vote (same conditions).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,
 ``absorption`` (into a place of another label only), ``local_novelty``, ``gated_association``,
 ``own_margin`` (only where the LSTM has a vertex within T_delta), ``door_split``,
-``door_association``, ``doorway_rejoin`` and ``door_rooms`` on; :data:`DEFAULT_OFF`
+``door_association``, ``doorway_rejoin``, ``door_rooms`` and ``door_room_vote`` on; :data:`DEFAULT_OFF`
 lists the two it leaves off."""
 
 
