@@ -48,8 +48,9 @@ runs a small subset (two plans, one seed) for a smoke test.  ``--rules a,b`` add
 more configuration: the paper plus the named extra rules.  For development:
 ``--only-ang`` (the ANG checks alone), ``--plans development`` (or plan names) and
 ``--configs paper_only,default,...``, ``--seeds 3,4,5`` (test tours the docs do not report;
-default SEEDS), and ``--generated N`` (the ANG checks on N buildings of sim/buildings.py,
-seeds 100 .. 100 + N - 1, instead of the shared plans: new development data);
+default SEEDS), and ``--generated N [--first-seed S]`` (the ANG checks on N buildings of sim/buildings.py,
+seeds S .. S + N - 1, S = 100 by default, instead of the shared plans: new development data; the
+fifth round of issue 16 kept 200 .. 247 out of development and ran them once, at its end);
 ``--write-docs`` refuses them.
 
 Run: .venv/bin/python bench/places.py [--write-docs]
@@ -389,7 +390,7 @@ def ang_suite(plan_set, seeds, configs, out, door_lines=None, groups=None):
 def generated_suite(args, extra) -> None:
     """``--generated N``: section 3 on N buildings of sim/buildings.py (development data, never in the docs)."""
     t_all = time.perf_counter()
-    buildings = {f"building{s}": generate_building(s) for s in range(GENERATED_FIRST_SEED, GENERATED_FIRST_SEED + args.generated)}
+    buildings = {f"building{s}": generate_building(s) for s in range(args.first_seed, args.first_seed + args.generated)}
     plan_set = {n: b.plan for n, b in buildings.items()}
     seeds = _seeds(args.seeds, SEEDS)
     configs = _configs(args.configs, extra)
@@ -575,6 +576,9 @@ def main(argv=None) -> None:
     ap.add_argument("--generated", type=int, default=0, metavar="N",
                     help="development only: the ANG checks on N generated buildings (sim/buildings.py, seeds "
                          f"{GENERATED_FIRST_SEED}..{GENERATED_FIRST_SEED}+N-1) instead of the shared plans")
+    ap.add_argument("--first-seed", type=int, default=GENERATED_FIRST_SEED, metavar="S",
+                    help=f"with --generated: the buildings of seeds S..S+N-1 (default {GENERATED_FIRST_SEED}; 200..247 were held out "
+                         "from the rules of issue 16's fifth round)")
     ap.add_argument("--seeds", default="", help="test-tour seeds of the ANG checks, comma separated (default: SEEDS = 0,1,2; for development on seeds the docs do not report)")
     args = ap.parse_args(argv)
     if args.write_docs and (args.only_ang or args.plans or args.configs or args.quick or args.seeds or args.generated):
@@ -583,6 +587,10 @@ def main(argv=None) -> None:
         raise SystemExit("--generated replaces the shared plans: leave out --plans and --quick")
     if args.generated < 0:
         raise SystemExit(f"--generated must be a number of buildings >= 0, got {args.generated}")
+    if args.first_seed != GENERATED_FIRST_SEED and not args.generated:
+        raise SystemExit("--first-seed goes with --generated N")
+    if args.first_seed < 0:
+        raise SystemExit(f"--first-seed must be >= 0, got {args.first_seed}")
     extra = [r for r in args.rules.split(",") if r]
     unknown = [r for r in extra if r not in EXTRA_RULES]
     if unknown:
