@@ -7,7 +7,6 @@ Prints the figures, then one JSON line of all of them.
 from __future__ import annotations
 
 import json
-import os
 import statistics
 import subprocess
 import sys

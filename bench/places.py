@@ -81,7 +81,7 @@ sys.path.insert(0, str(ROOT))
 
 from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams, TopologicalMap  # noqa: E402
 from mapping.placetypes import DEFAULT_OFF, EXTRA_RULES  # noqa: E402
-from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, Vocabulary, VocabularyMethod  # noqa: E402
+from perception.places import PlaceClassifier, PlaceModel, SiftExtractor, VocabularyMethod  # noqa: E402
 from sim.placesynth import SceneRenderer, floor_plan_from_images, plan_tour, room_adjacency  # noqa: E402
 from bench.rooms import doorways, load_plan  # noqa: E402
 from sim.buildings import generate_building  # noqa: E402

@@ -20,7 +20,6 @@ Either way the result equals a full :func:`build_world_map` of the extended tags
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from dataclasses import dataclass, field, replace
@@ -34,7 +33,7 @@ from mapping import cellmap as cm_mod
 from mapping.cellmap import CellMap, build_cell_map
 from mapping.grid import Grid, extract_grid
 from mapping.objects import Footprint, approach_pose, footprint, front_point
-from mapping.occupancy import MapError, OccupancyMap
+from mapping.occupancy import OccupancyMap
 from mapping.freespace import DEFAULT_ROBOT_RADIUS, navigable
 from mapping.rooms import DoorLine, RoomMap, add_seed, build_room_map
 from mapping.tags import AreaTag, ObjectTag, Tags, check_tags_on_map

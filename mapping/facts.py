@@ -26,12 +26,11 @@ doors(N,E,S,W))``                                cell, N/E/S/W are ``true``/``fa
 
 from __future__ import annotations
 
-from typing import Any, Iterable
+from typing import Any
 
 from kb.terms import Compound, Var, pair, term
 
 from mapping.cellmap import Cell, sorted_cells
-from mapping.tags import words
 
 __all__ = ["world_facts", "object_facts", "area_facts", "cell_fact", "topology_facts",
            "MAPPING_PATTERNS", "store_world_map", "apply_update"]

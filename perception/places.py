@@ -26,7 +26,6 @@ are computed from eq. (1) directly.
 from __future__ import annotations
 
 import enum
-import math
 import sys
 import time
 from dataclasses import dataclass

@@ -7,7 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from kb.errors import SemmapError
 
 __all__ = ["register", "cmd_parse", "cmd_run", "read_script", "CONTEXTS"]
 
@@ -167,7 +166,6 @@ def _routes(kb):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from kb.terms import to_json
     from semmap.cli_common import open_world, script_query
     from semmap.dialogue import Dialogue, Turn
 

@@ -248,7 +248,6 @@ def cmd_build(args: argparse.Namespace) -> int:
     from mapping.placegraph import PlaceGraphBuilder, PlaceGraphParams
     from mapping.placerender import render_places, save_places_picture
     from perception.places import PlaceError, PlaceModel
-    from perception.trajectory import read_trajectory
 
     world = world_path(args)
     kb = open_world(args)
