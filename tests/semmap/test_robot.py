@@ -372,3 +372,10 @@ def test_a_question_after_a_command_is_answered_about_where_the_robot_went(offic
     s.kb.close()
     assert replies[1].startswith("I am in the lab") and "In the lab there are " in replies[1]
     assert replies[2].endswith("I don't know how to clean the table.")
+
+
+def test_how_big_asked_in_the_embedded_order_is_answered(office):
+    replies, s = _talk(office, ["go to the lab", "tell me how big it is", "can you tell me how big the lab is", "how big is it"])
+    s.kb.close()
+    assert replies[2] == replies[3] == replies[4]  # replies[0]: the greeting
+    assert replies[2].startswith("The lab has about ") and replies[2].endswith(" m² of floor (its cells in the cell map).")
