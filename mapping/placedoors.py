@@ -12,7 +12,8 @@ these helpers so that
   looks at has those transitions removed), and
 * every place is split where its MST crosses a door line (:func:`split_at_doors`);
 * a place made in a doorway joins its own (:func:`rejoin_doorway_places`), and a room
-  entered and left through one door keeps a place (:func:`door_rooms`, :func:`keep_door_rooms`).
+  entered and left through one door keeps a place and is one place (:func:`door_rooms`,
+  :func:`keep_door_rooms`, :func:`vote_door_rooms`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import numpy as np
 from mapping.spanning import components, mst_edges
 
 __all__ = ["JAMB", "door_array", "crosses", "crossings", "door_parity", "door_epochs", "transitions_across", "split_at_doors",
-           "rejoin_doorway_places", "door_rooms", "keep_door_rooms"]
+           "rejoin_doorway_places", "door_rooms", "keep_door_rooms", "vote_door_rooms"]
 
 
 JAMB = 0.5
@@ -128,13 +129,18 @@ in the doorway itself (a vertex falls on either side of the line by chance): it 
 the largest other piece of its place rather than make a place of its own."""
 
 
-def _near_door(pts: np.ndarray, doors: np.ndarray, reach: float) -> np.ndarray:
-    """(k,) bool: point k lies within ``reach`` of some door line (the lines as given)."""
+def _door_distances(pts: np.ndarray, doors: np.ndarray) -> np.ndarray:
+    """(k, m) metres from point k to door line m (the lines as given)."""
     c, d = doors[None, :, 0, :], doors[None, :, 1, :]
     u = d - c
     t = np.clip(((pts[:, None, :] - c) * u).sum(-1) / np.maximum((u * u).sum(-1), 1e-12), 0.0, 1.0)
     gap = pts[:, None, :] - (c + t[..., None] * u)
-    return (np.hypot(gap[..., 0], gap[..., 1]) <= reach).any(axis=1)
+    return np.hypot(gap[..., 0], gap[..., 1])
+
+
+def _near_door(pts: np.ndarray, doors: np.ndarray, reach: float) -> np.ndarray:
+    """(k,) bool: point k lies within ``reach`` of some door line (the lines as given)."""
+    return (_door_distances(pts, doors) <= reach).any(axis=1)
 
 
 def split_at_doors(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np.ndarray,
@@ -212,7 +218,6 @@ def rejoin_doorway_places(parts: list[tuple[str, list[int]]], xy: np.ndarray, do
     return [(lab, p) for lab, p in zip(labels, parts) if p]
 
 
-
 def door_rooms(frame_xy: np.ndarray, doors: np.ndarray) -> tuple[np.ndarray, list[tuple[int, bool]]]:
     """((frames,) int: the room behind a door each frame was in, numbered from 0, or -1; each room's (line, side)).
 
@@ -240,6 +245,14 @@ def door_rooms(frame_xy: np.ndarray, doors: np.ndarray) -> tuple[np.ndarray, lis
     return out, list(rooms)
 
 
+def _vertex_rooms(n: int, assoc: np.ndarray, regions: np.ndarray) -> np.ndarray:
+    """(n,) int: the room behind a door (:func:`door_rooms`) most of each vertex's frames were in, -1 for none."""
+    seen = assoc >= 0
+    votes = np.zeros((n, int(regions.max(initial=-1)) + 2), np.int64)  # column 0: on no round trip
+    np.add.at(votes, (assoc[seen], regions[seen] + 1), 1)
+    return np.where(votes.sum(1) > 0, votes.argmax(1) - 1, -1)
+
+
 def keep_door_rooms(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: np.ndarray, associations: Sequence[int],
                     rooms: tuple[np.ndarray, list[tuple[int, bool]]], frame_labels: Sequence[str],
                     min_vertices: int = 2) -> list[tuple[str, list[int]]]:
@@ -261,12 +274,9 @@ def keep_door_rooms(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: n
     seen = assoc >= 0
     if not seen.any() or regions.max(initial=-1) < 0:
         return parts
-    votes = np.zeros((len(xy), int(regions.max()) + 2), np.int64)  # column 0: on no round trip
-    np.add.at(votes, (assoc[seen], regions[seen] + 1), 1)
-    has = votes.sum(1) > 0
-    region_of = np.where(has, votes.argmax(1) - 1, -1)
+    region_of = _vertex_rooms(len(xy), assoc, regions)
     out = [(lab, list(p)) for lab, p in parts]
-    for r in range(votes.shape[1] - 1):
+    for r in range(len(keys)):
         mine = set(np.flatnonzero(region_of == r).tolist())
         if len(mine) < min_vertices:
             continue
@@ -287,15 +297,6 @@ def keep_door_rooms(parts: list[tuple[str, list[int]]], xy: np.ndarray, doors: n
         out = [(lab, [v for v in p if v not in taken]) for lab, p in out]
         out.append((str(names[np.argmax(counts)]), sorted(taken)))
     return [(lab, p) for lab, p in out if p]
-
-
-def _line_distance(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
-    """(k,) metres from each point to the segment ``line`` ((2, 2))."""
-    c, d = line[0], line[1]
-    u = d - c
-    t = np.clip(((pts - c) * u).sum(-1) / max(float((u * u).sum()), 1e-12), 0.0, 1.0)
-    gap = pts - (c + t[:, None] * u)
-    return np.hypot(gap[:, 0], gap[:, 1])
 
 
 def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, associations: Sequence[int],
@@ -319,11 +320,7 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
     seen = assoc >= 0
     if not seen.any() or regions.max(initial=-1) < 0:
         return parts
-    n = 1 + max((max(p) for _, p in parts if p), default=-1)
-    votes = np.zeros((n, int(regions.max()) + 2), np.int64)
-    ok = seen & (assoc < n)
-    np.add.at(votes, (assoc[ok], regions[ok] + 1), 1)
-    region_of = np.where(votes.sum(1) > 0, votes.argmax(1) - 1, -1)
+    region_of = _vertex_rooms(1 + max(int(assoc.max()), max((max(p) for _, p in parts if p), default=-1)), assoc, regions)
     fxy = np.asarray(frame_xy, float).reshape(-1, 2)
     out = [(lab, list(p)) for lab, p in parts]
     for r, (line, _) in enumerate(keys):
@@ -331,7 +328,7 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
         if not inside:
             continue
         frames = np.flatnonzero(regions == r)
-        deep = frames[_line_distance(fxy[frames], doors[line]) > depth]
+        deep = frames[_door_distances(fxy[frames], doors[line:line + 1])[:, 0] > depth]
         names, counts = np.unique([frame_labels[k] for k in (deep if len(deep) else frames)], return_counts=True)
         label = str(names[np.argmax(counts)])
         if len(inside) == 1 and out[inside[0]][0] == label:
