@@ -89,7 +89,9 @@ class AugmentedNavigationGraph:
            (:func:`mapping.placedoors.rejoin_doorway_places`); ``door_rooms``
            (with ``frame_xy``): a room entered and left through one door that no
            place holds mostly gets its vertices back as a place
-           (:func:`mapping.placedoors.keep_door_rooms`).
+           (:func:`mapping.placedoors.keep_door_rooms`); ``door_room_vote``: the
+           places wholly inside such a room are one, of its deep frames' vote
+           (:func:`mapping.placedoors.vote_door_rooms`).
            Eq. (4) still counts every transition: the door is an edge between
            the two places.
 
@@ -148,13 +150,13 @@ class AugmentedNavigationGraph:
             if params.doorway_rejoin:  # links across the door lines too: where the robot came from
                 through = (_temporal_links(tam, labels, associations, frame_labels) if params.temporal else np.zeros((n, n), bool)) | (tam + tam.T > 0)
                 labelled = placedoors.rejoin_doorway_places(labelled, xy, doors, through, linking_tam + linking_tam.T > 0)
-            rooms = None
-            if frame_xy is not None and associations is not None and frame_labels is not None and len(frame_xy) == len(associations) == len(frame_labels):
+            if (params.door_rooms or params.door_room_vote) and frame_xy is not None and associations is not None \
+                    and frame_labels is not None and len(frame_xy) == len(associations) == len(frame_labels):
                 rooms = placedoors.door_rooms(np.asarray(frame_xy, float), doors)
-            if params.door_rooms and rooms is not None:
-                labelled = placedoors.keep_door_rooms(labelled, xy, doors, associations, rooms, frame_labels)
-            if params.door_room_vote and rooms is not None:
-                labelled = placedoors.vote_door_rooms(labelled, doors, associations, rooms, frame_labels, frame_xy)
+                if params.door_rooms:
+                    labelled = placedoors.keep_door_rooms(labelled, xy, doors, associations, rooms, frame_labels)
+                if params.door_room_vote:
+                    labelled = placedoors.vote_door_rooms(labelled, doors, associations, rooms, frame_labels, frame_xy)
         labelled.sort(key=lambda lp: lp[1][0])
         count: dict[str, int] = {}
         places = []
