@@ -35,7 +35,9 @@ Prints, each figure beside its baseline or the paper's:
    other twelve, starting with the first: six more), the default's rules of issue 16 were
    chosen looking at those eight plans alone (the ANG part only, 160x120 frames, the three
    seeds), and the other six plans were looked at once, in the final run that wrote the
-   docs;
+   docs; in the sixth round lab_ipa, the one held-out plan where the default stayed worse than
+   paper-only, was looked into (seeds the docs do not report) and joined the development plans
+   (LOOKED_INTO);
 4. recognition frames/s on 640x480, ANG build time for 10,000 frames, route query time
    (each against its baseline);
 5. localisation (summed L2, the paper's, vs mean L2), and how often the summed rule picks
@@ -62,6 +64,27 @@ import os
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
+# The same arithmetic on every x86-64 machine of the AVX2 level or newer: numpy, OpenBLAS and OpenCV
+# pick their kernels by the CPU at start, and an AVX-512 kernel sums in another order than an AVX2
+# one.  The docs' figures were first made on an AVX-512 machine and differed on an AVX2 one (frame
+# accuracies by up to 4 points, a few ANG checks); these pin every library to its AVX2 kernels.
+# (A machine without AVX2 still gives other figures; ``machine`` in the JSON line says where a run was.)
+
+def _cpu_flags() -> set[str]:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return set(next((ln.split(":", 1)[1].split() for ln in f if ln.startswith("flags")), []))
+    except OSError:
+        return set()
+
+
+_FLAGS = _cpu_flags()
+os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V4,AVX512_ICL,AVX512_SPR")
+os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
+_CV_OFF = (["AVX512_SKX", "AVX512_COMMON", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL"] if "avx512f" in _FLAGS else []) + \
+    (["AVX_VNNI"] if "avx_vnni" in _FLAGS else [])  # OpenCV warns of a feature the CPU lacks
+if _CV_OFF:
+    os.environ.setdefault("OPENCV_CPU_DISABLE", ",".join(_CV_OFF))
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
@@ -103,7 +126,12 @@ def _all_plan_names() -> list[str]:
 # The development split of issue 16, by a fixed rule (not by which plans failed): the first two
 # plans, and every second plan of the sorted list of the others, starting with the first.  The
 # default's rules were chosen on these alone; the rest stay held out.
-DEVELOPMENT_PLANS = FIRST_DEVELOPMENT_PLANS + tuple(n for n in _all_plan_names() if n not in FIRST_DEVELOPMENT_PLANS)[::2]
+# lab_ipa joined them in the sixth round of issue 16: the one held-out plan where the default failed
+# more checks than paper-only, looked into (test seeds 12 to 17) to find why: the synthetic tour went
+# through its walls (sim/placesynth.py's plan_tour, fixed).  The other five stay held out.
+LOOKED_INTO = ("lab_ipa",)
+DEVELOPMENT_PLANS = FIRST_DEVELOPMENT_PLANS + tuple(n for n in _all_plan_names() if n not in FIRST_DEVELOPMENT_PLANS)[::2] \
+    + tuple(n for n in LOOKED_INTO if n in _all_plan_names())
 TOUR = {"wander": 1, "max_rooms": 8}  # the same tour settings for every plan
 N_WORDS = 100
 SEGMENT_M = 4.0  # metres of tour per CV segment
@@ -114,6 +142,18 @@ DOORWAY = 0.4  # metres: a vertex this near a room counts as at that room's door
 WITHOUT_DOORS = ("paper_only", "default_without_doors")  # the configurations that get no door lines
 CHECKS = ("edges_between_non_adjacent_rooms", "doors_crossed_without_an_edge", "places_spanning_two_rooms",
           "rooms_not_found", "rooms_split_into_several_places", "places_with_a_wrong_label", "same_label_rooms_not_split")
+
+
+def machine() -> dict:
+    """Where the figures were made: the CPU's name, numpy's SIMD kernels in use, OpenCV's build."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    cpu = ""
+    try:
+        cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "")
+    except OSError:
+        pass
+    return {"cpu": cpu, "numpy_simd": [f for f in __cpu_dispatch__ if __cpu_features__.get(f)], "numpy": np.__version__, "opencv": cv2.__version__}
 
 
 def plan_doors(name: str) -> tuple:
@@ -611,7 +651,7 @@ def main(argv=None) -> None:
     plan_set = plans(names)
     seeds = _seeds(args.seeds, SEEDS[:1] if args.quick else SEEDS)
     out: dict = {"synthetic": True, "plans": len(plan_set), "seeds": list(seeds), "development_plans": list(DEVELOPMENT_PLANS),
-                 "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "cv_frame_size": "x".join(map(str, CV_SIZE)),
+                 "held_out_plans": [n for n in plan_set if n not in DEVELOPMENT_PLANS], "machine": machine(), "cv_frame_size": "x".join(map(str, CV_SIZE)),
                  "ang_frame_size": "x".join(map(str, ANG_SIZE))}
     print(f"{len(plan_set)} floor plans (SYNTHETIC frames): {', '.join(f'{n} ({len(p.room_ids)} rooms)' for n, p in plan_set.items())}")
     configs = _configs(args.configs, extra)

@@ -293,6 +293,7 @@ def plan_tour(
     max_rooms: int | None = None,
     start_room: int | None = None,
     sway: float = 0.7,
+    radius_m: float = 0.15,
 ) -> Tour:
     """A tour that visits every reachable room of ``plan``.
 
@@ -303,6 +304,13 @@ def plan_tour(
     direction of travel plus a slow sway of up to ``sway`` radians, so the
     camera sees the room's walls from several sides.
 
+    The robot is a disc of ``radius_m``: it keeps that far from every wall,
+    so it does not slip through a gap in a scanned wall narrower than itself,
+    and it plans on cells of about 0.1 m that are free only when every pixel
+    in them is (a wall one pixel thick still stops it), without cutting a
+    corner between two wall cells.  A waypoint it cannot reach is skipped and
+    the tour goes on from where it stands.
+
     Raises:
         PlaceError: ``step`` is not positive, or no room can be reached.
     """
@@ -311,10 +319,10 @@ def plan_tour(
     rng = np.random.default_rng(seed)
     res = plan.resolution
     stride = max(1, int(round(0.1 / res)))  # plan on ~0.1 m cells: fast and smooth enough
-    free_small = plan.free[::stride, ::stride]
+    free_small = _free_cells(plan.free, stride)
     rooms_small = plan.rooms[::stride, ::stride]
     clearance = ndimage.distance_transform_edt(free_small) * res * stride
-    graph = _grid_graph(free_small, clearance, clearance_m)
+    graph = _grid_graph(free_small & (clearance >= radius_m), clearance, clearance_m)
     adjacency = room_adjacency(plan)
     sizes = {r: int((rooms_small == r).sum()) for r in plan.room_ids}
     reachable = [r for r in plan.room_ids if sizes[r] > 0]
@@ -341,18 +349,23 @@ def plan_tour(
         waypoints.extend((rr, cc, room) for rr, cc in pts)
     shape = free_small.shape
     cells: list[int] = []
-    for (r0, c0, _), (r1, c1, _) in zip(waypoints, waypoints[1:]):
-        a, b = r0 * shape[1] + c0, r1 * shape[1] + c1
+    a = None  # where the robot stands
+    for r1, c1, _ in waypoints:
+        b = r1 * shape[1] + c1
+        if a is None:
+            a = b
+            continue
         if a == b:
             continue
         _, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True, limit=np.inf)
         if pred[b] < 0:
-            continue  # unreachable waypoint (a closed-off room): skip it
+            continue  # unreachable waypoint (a closed-off room, or one the robot does not fit into): skip it
         leg = [b]
         while leg[-1] != a:
             leg.append(int(pred[leg[-1]]))
         leg.reverse()
         cells.extend(leg if not cells else leg[1:])
+        a = b
     if len(cells) < 2:
         raise PlaceError("floor plan: the tour found no path between rooms (are the doorways open in the map?)")
     rows, cols = np.divmod(np.asarray(cells), shape[1])
@@ -616,8 +629,25 @@ def _read_grey(path: str | Path) -> np.ndarray:
     return img
 
 
+def _free_cells(free: np.ndarray, stride: int) -> np.ndarray:
+    """The free mask on cells of ``stride`` x ``stride`` pixels: a cell is free only when all its pixels are.
+
+    (Taking every ``stride``-th pixel instead drops every wall thinner than a cell that falls
+    between two samples: the robot would drive through it.)  Cells cut by the edge of the map are
+    padded as walls, and the result has the shape of ``free[::stride, ::stride]``.
+    """
+    if stride == 1:
+        return free.astype(bool)
+    h, w = free.shape
+    hs, ws = -(-h // stride), -(-w // stride)
+    pad = np.zeros((hs * stride, ws * stride), bool)
+    pad[:h, :w] = free
+    return pad.reshape(hs, stride, ws, stride).all(axis=(1, 3))
+
+
 def _grid_graph(free: np.ndarray, clearance: np.ndarray, clearance_m: float):
-    """8-connected graph over free cells; stepping near walls costs more."""
+    """8-connected graph over free cells; stepping near walls costs more; a diagonal step needs
+    both cells beside it free (no corner cut between two wall cells)."""
     h, w = free.shape
     idx = np.arange(h * w).reshape(h, w)
     penalty = 1.0 + 4.0 * np.clip(clearance_m / np.maximum(clearance, 1e-3) - 1.0, 0.0, 10.0)
@@ -626,6 +656,8 @@ def _grid_graph(free: np.ndarray, clearance: np.ndarray, clearance_m: float):
         ra, rb = slice(0, h - dr), slice(dr, h)
         ca, cb = (slice(0, w - dc), slice(dc, w)) if dc >= 0 else (slice(-dc, w), slice(0, w + dc))
         ok = free[ra, ca] & free[rb, cb]
+        if dr and dc:
+            ok &= free[rb, ca] & free[ra, cb]
         rows.append(idx[ra, ca][ok])
         cols.append(idx[rb, cb][ok])
         data.append(math.hypot(dr, dc) * 0.5 * (penalty[ra, ca][ok] + penalty[rb, cb][ok]))

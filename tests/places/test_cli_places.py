@@ -173,6 +173,7 @@ def test_build_gives_the_world_door_lines_to_door_split(office_world):
 
     import numpy as np
 
+    from kb.store import WorldKB
     from mapping.placegraph import PlaceGraphBuilder
     from semmap.cli_mapping import load_world_map
 
@@ -180,7 +181,19 @@ def test_build_gives_the_world_door_lines_to_door_split(office_world):
     b = PlaceGraphBuilder.load(office_world / "places_graph.npz")
     assert len(doors) == 5 and b.params.door_split
     assert np.allclose(np.asarray(b.params.door_lines), np.asarray(doors))
-    # The places written are the ones the rule makes with those lines, not the ones made without.
-    with_doors = [p.vertices for p in b.ang().places]
-    b.params = dataclasses.replace(b.params, door_lines=())
-    assert with_doors != [p.vertices for p in b.ang().places]
+    # The places written into the world are the ones the graph makes with those lines.
+    kb = WorldKB.open(office_world)
+    try:
+        written: dict[str, set[int]] = {}
+        for a in kb.query(term("place_vertex", Var("N"), Var("I"), Var("_P"))):
+            written.setdefault(str(a["N"]), set()).add(int(a["I"]))
+    finally:
+        kb.close()
+    assert written == {p.name: set(p.vertices) for p in b.ang().places}
+    # And the rule sees them: a door line across a place splits it.
+    big = max(b.ang().places, key=lambda p: len(p.vertices))
+    xs = sorted(b.vertices[v].x for v in big.vertices)
+    ys = [b.vertices[v].y for v in big.vertices]
+    mid = xs[len(xs) // 2]
+    b.params = dataclasses.replace(b.params, door_lines=tuple(b.params.door_lines) + (((mid, min(ys) - 1.0), (mid, max(ys) + 1.0)),))
+    assert set(big.vertices) not in [set(p.vertices) for p in b.ang().places]
