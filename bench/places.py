@@ -52,7 +52,8 @@ more configuration: the paper plus the named extra rules.  For development:
 ``--configs paper_only,default,...``, ``--seeds 3,4,5`` (test tours the docs do not report;
 default SEEDS), and ``--generated N [--first-seed S]`` (the ANG checks on N buildings of sim/buildings.py,
 seeds S .. S + N - 1, S = 100 by default, instead of the shared plans: new development data; the
-fifth round of issue 16 kept 200 .. 247 out of development and ran them once, at its end);
+fifth round of issue 16 kept 200 .. 247 out of development and ran them once, at its end, the
+sixth 300 .. 347);
 ``--write-docs`` refuses them.
 
 Run: .venv/bin/python bench/places.py [--write-docs]
