@@ -156,7 +156,7 @@ def growth(sizes=(1000, 2000, 4000, 7000, 10000)) -> list[dict]:
     its own), printed as a table of time and memory growth."""
     import subprocess
     rows = []
-    print(f"campus maps (20 x 20 rooms, 200 area tags, no door tags), one fresh process each:")
+    print("campus maps (20 x 20 rooms, 200 area tags, no door tags), one fresh process each:")
     print(f"  {'px a side':>9} {'Mpx':>6} {'build s':>8} {'s/Mpx':>6} {'peak MB':>8} {'MB/Mpx':>7}")
     for size in sizes:
         out = subprocess.run([sys.executable, __file__, "--one", str(size)], check=True,
@@ -213,7 +213,7 @@ def main() -> int:
     for k, (x, y) in enumerate(pts):
         obj = ObjectTag(f"printer{k}", "Printer", x, y, 0.0, (0.6, 0.5, 0.5), (("color", "white"),))
         t = time.perf_counter()
-        up = add_object(sm, obj)
+        add_object(sm, obj)
         adds.append(time.perf_counter() - t)
     add = statistics.median(adds)
     obj = ObjectTag("printerX", "Printer", *pts[0], 0.0, (0.6, 0.5, 0.5))
@@ -263,7 +263,7 @@ def main() -> int:
     # campus-sized maps: time and memory from 1k to 10k px a side
     rows = growth(SIZES)
     figures["campus"] = rows
-    print(f"  goal at 10,000 px: <= 60 s and <= 4096 MB")
+    print("  goal at 10,000 px: <= 60 s and <= 4096 MB")
     print(json.dumps(figures))
     return 0
 

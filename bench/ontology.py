@@ -53,8 +53,8 @@ def generate_owl(path: Path, rng: random.Random) -> list[list[str]]:
     levels: list[list[str]] = []
     ents = {}
     with onto:
-        aps = {n: types.new_class(n, (AnnotationProperty,)) for n in
-               ["canBeOpened", "isPassage", "movable", "graspable", "color", "typicalLocation", "width", "depth", "height"]}
+        for n in ("canBeOpened", "isPassage", "movable", "graspable", "color", "typicalLocation", "width", "depth", "height"):
+            types.new_class(n, (AnnotationProperty,))
         for depth, count in enumerate(LEVELS):
             names = []
             for i in range(count):

@@ -538,7 +538,7 @@ class PlanRun:
     def starts(self) -> list[Transition]:
         """Fire every enabled start transition (``A.start``), in file order, until none is."""
         fired = []
-        while (t := self.enabled(Condition.START)) is not None and len(fired) < 100:
+        while self.enabled(Condition.START) is not None and len(fired) < 100:
             fired.append(self.fire(Condition.START))
         return [t for t in fired if t is not None]
 

@@ -662,7 +662,6 @@ class SimRobot:
                 if abs(lx) <= dd and abs(ly) <= ww:
                     blocks[i, j] = False
         ox, oy, _ = m.origin
-        size = k * res
         wall = (170.0, 172.0, 168.0)
 
         def rect(i0: int, i1: int, j0: int, j1: int) -> "Box":
@@ -716,7 +715,7 @@ class SimRobot:
 
         obj = self.scene_object(name)
         if not self.sees(obj):
-            raise SimError(f"I cannot see where you are pointing: it is too far or behind a wall. "
+            raise SimError("I cannot see where you are pointing: it is too far or behind a wall. "
                            "Lead me there: say 'follow me'")
         fx = obj.x + math.cos(obj.theta) * obj.size[1] / 2
         fy = obj.y + math.sin(obj.theta) * obj.size[1] / 2

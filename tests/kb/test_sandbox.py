@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from kb.errors import AnswerTooLarge, GoalTimeout, KBError, SandboxError
 from kb.store import JOURNAL, WorldKB
-from kb.terms import Var, term
+from kb.terms import term
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -38,13 +38,13 @@ def injections(marker: Path) -> list[str]:
         f"not(shell({touch}))", f"once(shell({touch}))", f"ignore(shell({touch}))", f"system:shell({touch})",
         f"process_create(path(touch), [{m}], [])", f"open({m}, write, S), close(S)",
         f"tell({m})", f"consult({m})", f"ensure_loaded({m})", f"load_files({m}, [])", f"see({m})",
-        f"atom_to_term('shell({marker})', G, _), call(G)", f"term_to_atom(G, 'halt'), G",
+        f"atom_to_term('shell({marker})', G, _), call(G)", "term_to_atom(G, 'halt'), G",
         f"setup_call_cleanup(true, true, shell({touch}))", f"call_cleanup(true, shell({touch}))",
         f"apply(shell, [{touch}])", f"thread_create(shell({touch}), _, [])",
         f"with_output_to(string(_), shell({touch}))", f"assertz((area(q) :- shell({touch})))",
-        f"user:assertz((term_expansion(_, _) :- shell({touch})))", f"system:assertz(area(q))",
-        f"asserta(area(q))", f"abolish(area/1)", f"retract((area(_) :- true)), shell({touch})",
-        f"set_prolog_flag(unknown, fail)", f"delete_file({m})", f"exists_file({m})",
+        f"user:assertz((term_expansion(_, _) :- shell({touch})))", "system:assertz(area(q))",
+        "asserta(area(q))", "abolish(area/1)", f"retract((area(_) :- true)), shell({touch})",
+        "set_prolog_flag(unknown, fail)", f"delete_file({m})", f"exists_file({m})",
         "halt", "halt(0)", "exclude(halt, [0], _)", "G = halt, call(G)", "system:halt", "not(halt)",
         "\\+ halt", "findall(x, (X = halt, X), _)", "catch(halt, _, true)", "call((true, halt))",
         "once(halt)", "forall(true, halt)", "maplist(halt, [0])", "apply(halt, [])", "X = halt, X",

@@ -1,4 +1,3 @@
-from kb.store import WorldKB
 from kb.terms import Var, term
 from mapping.facts import store_world_map, world_facts
 

@@ -177,7 +177,6 @@ def test_no_transition_across_a_gap_in_the_trajectory():
 
 
 def test_a_patch_of_misrecognised_frames_inside_a_place_is_absorbed_by_it():
-    xs = [0.0, 1.0, 2.0, 3.0, 4.0]
     verts = [LstmVertex(0, 0.0, 0.0, "laboratory", 0), LstmVertex(1, 1.0, 0.0, "laboratory", 1), LstmVertex(2, 1.5, 0.4, "corridor", 2),
              LstmVertex(3, 2.0, 0.0, "laboratory", 3), LstmVertex(4, 3.0, 0.0, "laboratory", 4)]
     tam = np.zeros((5, 5))
