@@ -30,6 +30,7 @@ from kb.terms import Var, term
 __all__ = ["Repl", "run_repl"]
 
 PROMPT, CONTINUE = "semmap> ", "|    "  # goals are typed after "?-", as in DESIGN.md
+MORE = (";", "n", "r")  # after an answer: the next one, as at swipl's toplevel
 HELP = """\
 ?- goal.        run a Prolog goal (';' + Enter for the next answer, Enter to stop)
 plain text      a command for the robot ("go to the phd room", "where is the printer?")
@@ -76,6 +77,9 @@ class Repl:
             plain = _plain_handler(kb)
         self.plain = plain  # None until the first plain-language line needs it
         self.pending = ""
+        # From a pipe every answer is printed at once; the ';' lines a script types after the
+        # goal (as at swipl's toplevel) asked for those answers and are not plain language.
+        self.printed_all = False
 
     @property
     def prompt(self) -> str:
@@ -84,6 +88,9 @@ class Repl:
     def feed(self, line: str) -> bool:
         """Handle one input line; False when the session should end."""
         text = line.strip()
+        if self.printed_all and not self.pending and text in MORE:
+            return True
+        self.printed_all = False
         if self.pending:
             self.pending += " " + text
             if not text.endswith("."):
@@ -131,7 +138,7 @@ class Repl:
                     print(text + " ;", file=self.out)
                 else:
                     reply = self.ask_more_after(text)
-                    if reply.strip() not in (";", "n", "r", " "):
+                    if reply.strip() not in MORE:
                         print(".", file=self.out)
                         break
                 current = following
@@ -141,6 +148,7 @@ class Repl:
             print("% Execution Aborted", file=self.out)
         finally:
             answers.close()
+        self.printed_all = self.ask_more is None
         return True
 
     def ask_more_after(self, text: str) -> str:

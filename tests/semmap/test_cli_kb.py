@@ -279,3 +279,26 @@ def test_export_dash_writes_to_standard_output(w, tmp_path, capsys, monkeypatch)
     capsys.readouterr()
     assert run("export", "-w", w, "-", "--format", "nt") == 0
     assert "phdRoom" in capsys.readouterr().out and not (tmp_path / "-").exists()
+
+
+def test_semicolons_after_a_piped_goal_are_not_plain_language(w):
+    # From a pipe every answer is printed at once; a script typing ';' for the next answers,
+    # as at swipl's toplevel, got "I did not understand" for each of them.
+    script = "?- member(X, [1, 2]).\n;\n;\n?- area(A).\n;\nhello there\n;\nhalt.\n"
+    out = subprocess.run([sys.executable, "-m", "semmap.cli", "repl", "-w", w], input=script,
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "X = 1 ;" in out.stdout and "X = 2." in out.stdout and "A = phdRoom." in out.stdout
+    # The greeting is answered; only the ';' after it, where no goal came before, is not understood.
+    assert "Hello!" in out.stdout and out.stdout.count("I did not understand") == 1, out.stdout
+
+
+def test_a_semicolon_at_an_interactive_prompt_is_still_read_as_a_line(w):
+    from kb.store import WorldKB
+
+    out = io.StringIO()
+    with WorldKB.open(w) as kb:
+        repl = Repl(kb, out=out, ask_more=lambda: "", plain=lambda line: f"heard: {line}")
+        repl.feed("?- area(A).")
+        repl.feed(";")
+    assert "heard: ;" in out.getvalue()
