@@ -66,20 +66,23 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 # The same arithmetic on every x86-64 machine of the AVX2 level or newer: numpy, OpenBLAS and OpenCV
-# pick their kernels by the CPU at start, and an AVX-512 kernel sums in another order than an AVX2
-# one.  The docs' figures were first made on an AVX-512 machine and differed on an AVX2 one (frame
-# accuracies by up to 4 points, a few ANG checks); these pin every library to its AVX2 kernels.
-# (A machine without AVX2 still gives other figures; ``machine`` in the JSON line says where a run was.)
+# pick their kernels by the CPU at start, and an AVX-512 kernel may sum in another order than an
+# AVX2 one.  The fifth round's figures, made on that session's machine (its CPU is not on record),
+# differed on an AVX2-only one (frame accuracies by up to 4 points, a few ANG checks); these pin
+# every library to its AVX2 kernels.  (A machine without AVX2 still gives other figures;
+# ``machine`` in the JSON line says where a run was.)
 
-def _cpu_flags() -> set[str]:
+
+def _cpuinfo(field: str) -> str:
+    """The first ``field`` line of /proc/cpuinfo (its value), or "" where there is none."""
     try:
         with open("/proc/cpuinfo") as f:
-            return set(next((ln.split(":", 1)[1].split() for ln in f if ln.startswith("flags")), []))
+            return next((ln.split(":", 1)[1].strip() for ln in f if ln.split(":", 1)[0].strip() == field), "")
     except OSError:
-        return set()
+        return ""
 
 
-_FLAGS = _cpu_flags()
+_FLAGS = set(_cpuinfo("flags").split())
 os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V4,AVX512_ICL,AVX512_SPR")
 os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
 _CV_OFF = (["AVX512_SKX", "AVX512_COMMON", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL"] if "avx512f" in _FLAGS else []) + \
@@ -149,12 +152,7 @@ def machine() -> dict:
     """Where the figures were made: the CPU's name, numpy's SIMD kernels in use, OpenCV's build."""
     from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
-    cpu = ""
-    try:
-        cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "")
-    except OSError:
-        pass
-    return {"cpu": cpu, "numpy_simd": [f for f in __cpu_dispatch__ if __cpu_features__.get(f)], "numpy": np.__version__, "opencv": cv2.__version__}
+    return {"cpu": _cpuinfo("model name"), "numpy_simd": [f for f in __cpu_dispatch__ if __cpu_features__.get(f)], "numpy": np.__version__, "opencv": cv2.__version__}
 
 
 def plan_doors(name: str) -> tuple:
