@@ -37,7 +37,10 @@ Prints, each figure beside its baseline or the paper's:
    seeds), and the other six plans were looked at once, in the final run that wrote the
    docs; in the sixth round lab_ipa, the one held-out plan where the default stayed worse than
    paper-only, was looked into (seeds the docs do not report) and joined the development plans
-   (LOOKED_INTO);
+   (LOOKED_INTO).  Each failing check is also set against the rooms the plan's training tour
+   entered (``failing_in_trained_rooms`` of :func:`ang_checks`): the checks counted again with only
+   what fails on rooms the recogniser was trained in, so that a failure of the recogniser in a room
+   it never saw is told apart from one of the place graph's rules;
 4. recognition frames/s on 640x480, ANG build time for 10,000 frames, route query time
    (each against its baseline);
 5. localisation (summed L2, the paper's, vs mean L2), and how often the summed rule picks
@@ -307,9 +310,14 @@ def configurations(extra_rules=None, only=None):
     return out
 
 
-def plan_model(plan, size=ANG_SIZE):
-    """The recogniser of one plan: its own training tour (seed 1), the same settings for every plan."""
-    t = plan_tour(plan, step=0.5, seed=1, **TOUR)
+def training_tour(plan):
+    """The tour :func:`plan_model` learns from (seed 1): TOUR's settings reach at most TOUR["max_rooms"] rooms."""
+    return plan_tour(plan, step=0.5, seed=1, **TOUR)
+
+
+def plan_model(plan, size=ANG_SIZE, tour=None):
+    """The recogniser of one plan: its own training tour (seed 1, :func:`training_tour`), the same settings for every plan."""
+    t = tour if tour is not None else training_tour(plan)
     r = SceneRenderer(plan, size, seed=1)
     return PlaceModel.train((r.render(p, q, i) for i, (p, q) in enumerate(zip(t.poses, t.rooms))),
                             [plan.categories[int(q)] for q in t.rooms], n_words=N_WORDS, method=VocabularyMethod.NEURAL_GAS,
@@ -336,10 +344,15 @@ def rooms_near(plan, x: float, y: float, reach: float = DOORWAY) -> set[int]:
     return {plan.room_at(px, py) for px, py in pts}
 
 
-def ang_checks(plan, b, ang, tour) -> dict:
+def ang_checks(plan, b, ang, tour, trained_rooms=None) -> dict:
     """The ANG against the floor plan's ground truth (used only here, never in building).
 
-    The result's ``failing`` lists the CHECKS that fail.
+    The result's ``failing`` lists the CHECKS that fail; ``failing_rooms``, for each failing
+    check, the rooms of each thing that fails it (a pair of rooms with an edge or a door crossed,
+    the rooms a spanning place holds, a room, the room of a wrongly labelled place).  With
+    ``trained_rooms`` (the rooms the recogniser's training tour entered), ``failing_in_trained_rooms``
+    lists the checks that fail on something whose rooms the recogniser was all trained in: the
+    failures that rooms it never saw (whose frames it can only guess) do not explain.
     """
     adjacent = room_adjacency(plan)
     visited = sorted(set(int(r) for r in tour.rooms))
@@ -359,11 +372,20 @@ def ang_checks(plan, b, ang, tour) -> dict:
     wrong_label = [n for n in room_of if ang.place(n).label != plan.categories[room_of[n]]]
     same = [r for r in visited if sum(plan.categories[q] == plan.categories[r] for q in visited) > 1]
     own = {r: [n for n in per_room[r] if ang.place(n).label == plan.categories[r]] for r in same}
-    split_ok = all(len(own[r]) >= 1 for r in same) and not any(n in spans for r in same for n in own[r])
-    fails = dict(zip(CHECKS, (len(bad) > 0, len(crossed - linked) > 0, len(spans) > 0, any(not per_room[r] for r in visited),
-                              any(len(per_room[r]) > 1 for r in visited), len(wrong_label) > 0, not split_ok)))
-    return {"places": len(ang.places), "rooms_visited": len(visited), "rooms_found": sum(1 for r in visited if per_room[r]),
-            "failing": [k for k, v in fails.items() if v]}
+    def held(n):
+        return tuple(sorted({int(plan.room_at(b.vertices[v].x, b.vertices[v].y)) for v in ang.place(n).vertices}))
+
+    split_bad = [r for r in same if not own[r] or any(n in spans for n in own[r])]
+    what = dict(zip(CHECKS, ([tuple(sorted(e)) for e in bad], [tuple(sorted(e)) for e in crossed - linked], [held(n) for n in spans],
+                             [(r,) for r in visited if not per_room[r]], [(r,) for r in visited if len(per_room[r]) > 1],
+                             [(room_of[n],) for n in wrong_label], [(r,) for r in split_bad])))
+    failing = [k for k in CHECKS if what[k]]
+    out = {"places": len(ang.places), "rooms_visited": len(visited), "rooms_found": sum(1 for r in visited if per_room[r]),
+           "failing": failing, "failing_rooms": {k: sorted(set(what[k])) for k in failing}}
+    if trained_rooms is not None:
+        trained = {int(r) for r in trained_rooms}
+        out["failing_in_trained_rooms"] = [k for k in failing if any(set(t) <= trained for t in what[k])]
+    return out
 
 
 def _no_worse(mine: dict, paper: dict, names) -> bool:
@@ -380,19 +402,25 @@ def ang_suite(plan_set, seeds, configs, out, door_lines=None, groups=None):
     summary's groups, name -> plan names (default: development and held out).
     """
     per = {c: {} for c in configs}
+    trained = {c: {} for c in configs}  # the failing checks not explained by rooms the recogniser never saw
+    unseen_runs = 0
     kept = None
     for name, plan in plan_set.items():
         t0 = time.perf_counter()
-        model = plan_model(plan)
+        teach = training_tour(plan)
+        taught = {int(r) for r in teach.rooms}
+        model = plan_model(plan, tour=teach)
         doors = door_lines[name] if door_lines is not None else plan_doors(name)
         for seed in seeds:
             tour, recs = recognised_tour(plan, model, seed)
             acc = 100 * float(np.mean([r.label == plan.categories[int(q)] for r, q in zip(recs, tour.rooms)]))
             row = []
+            unseen_runs += bool(set(tour.rooms.tolist()) - taught)
             for c, params in configs.items():
                 b, ang = build(model, tour, recs, params if c in WITHOUT_DOORS else dataclasses.replace(params, door_lines=doors))
-                res = ang_checks(plan, b, ang, tour)
+                res = ang_checks(plan, b, ang, tour, taught)
                 per[c][f"{name}/{seed}"] = res["failing"]
+                trained[c][f"{name}/{seed}"] = res["failing_in_trained_rooms"]
                 row.append(f"{c.replace('default_without_', '-')}={len(res['failing'])}")
                 if c == "default" and name == "Freiburg52_scan" and seed == 0:
                     kept = (plan, model, tour, recs, b, ang)
@@ -404,14 +432,18 @@ def ang_suite(plan_set, seeds, configs, out, door_lines=None, groups=None):
     for c in configs:
         for group, names in groups.items():
             runs = [v for k, v in per[c].items() if k.split("/")[0] in names]
+            in_trained = [v for k, v in trained[c].items() if k.split("/")[0] in names]
             summary[f"{c}/{group}"] = {"runs": len(runs), "failing": sum(len(v) for v in runs),
-                                       "per_check": {k: sum(k in v for v in runs) for k in CHECKS}}
+                                       "per_check": {k: sum(k in v for v in runs) for k in CHECKS},
+                                       "per_check_in_trained_rooms": {k: sum(k in v for v in in_trained) for k in CHECKS}}
     out["ang_checks"] = summary
     out["ang_checks_per_run"] = {c: {k: len(v) for k, v in per[c].items()} for c in configs}
     worse = [(c, k) for k in per["default"] for c in ("paper_only",) if len(per["default"][k]) > len(per[c][k])]
     out["default_worse_than_paper_runs"] = [k for _, k in worse]
-    checks_worse = [k for k in CHECKS if sum(k in v for v in per["default"].values()) > sum(k in v for v in per["paper_only"].values())]
+    checks_worse = _checks_worse(per)
     out["default_worse_than_paper_checks"] = checks_worse
+    out["default_worse_than_paper_checks_in_trained_rooms"] = _checks_worse(trained)
+    out["runs_entering_untrained_rooms"] = unseen_runs
     out["at_least_as_good_as_paper"] = {group: [c for c in configs if c != "paper_only" and _no_worse(per[c], per["paper_only"], names)]
                                         for group, names in ((next(iter(groups)), next(iter(groups.values()))), ("all", tuple(plan_set)))}
     runs = len(per["default"])
@@ -423,7 +455,16 @@ def ang_suite(plan_set, seeds, configs, out, door_lines=None, groups=None):
     print(f"default worse than paper-only on {len(worse)} of {runs} runs ({', '.join(out['default_worse_than_paper_runs']) or 'none'}); "
           f"checks where the default fails more often: {checks_worse or 'none'}")
     print(f"at least as good as paper-only on every run and check: {out['at_least_as_good_as_paper']}")
+    print(f"{unseen_runs} of {runs} test tours enter rooms the recogniser's training tour never entered; failing checks on things "
+          "whose rooms it was all trained in (default vs paper-only): " + ", ".join(
+              f"{k} {sum(k in v for v in trained['default'].values())} vs {sum(k in v for v in trained['paper_only'].values())}" for k in CHECKS)
+          + f"; checks the default fails more often there: {out['default_worse_than_paper_checks_in_trained_rooms'] or 'none'}")
     return kept
+
+
+def _checks_worse(per: dict) -> list[str]:
+    """The CHECKS the default fails on more runs than paper-only (``per``: configuration -> run -> failing checks)."""
+    return [k for k in CHECKS if sum(k in v for v in per["default"].values()) > sum(k in v for v in per["paper_only"].values())]
 
 
 def generated_suite(args, extra) -> None:
@@ -581,6 +622,19 @@ def markdown(out: dict) -> str:
                f"The C, gamma chosen per fold: {out['cv_chosen_C_gamma']}. With several same-label places the summed-L2 rule "
                f"picked the place with the fewest vertices {out['localisation_sum_picks_smallest']:.0f} % of the time "
                f"({out['localisation_frames_several_candidates']} of {out['localisation_frames']} frames)."]
+    runs = a["default/development"]["runs"] + a["default/held_out"]["runs"]
+    worse_seen = out["default_worse_than_paper_checks_in_trained_rooms"]
+    checks += ["", f"Rooms the recogniser was never trained in: {out['runs_entering_untrained_rooms']} of {runs} test tours enter a room "
+               f"that the plan's training tour (seed 1, at most {TOUR['max_rooms']} rooms) never entered; there the recogniser can only "
+               "guess from other rooms' looks, and a category none of the trained rooms has it cannot name at all. The same "
+               "checks, counting only what fails on rooms the training tour all entered (a failing edge or door crossed: both "
+               "its rooms; a spanning place: every room it holds; the other checks: the room):", "",
+               "| configuration | development | held out | " + " | ".join(c.replace("_", " ") for c in CHECKS) + " |",
+               "| --- | --- | --- |" + " --- |" * len(CHECKS)]
+    for key in ("paper_only", "default"):
+        d, h = (a[f"{key}/{g}"]["per_check_in_trained_rooms"] for g in ("development", "held_out"))
+        checks.append(f"| {key} | {sum(d.values())} | {sum(h.values())} | " + " | ".join(str(d[c] + h[c]) for c in CHECKS) + " |")
+    checks += ["", f"Checks the default fails more often than paper-only, so counted: {', '.join(worse_seen) if worse_seen else 'none'}."]
     return "\n".join(rows + checks) + "\n"
 
 

@@ -64,3 +64,42 @@ def test_cv_folds_hold_whole_segments_and_purge_their_neighbours(bench):
     # No training frame within GAP_M metres of the tour of a test frame.
     assert np.abs(order[train][:, None] - order[test][None, :]).min() > bench.GAP_M
     assert not (train & test).any() and all(not (a[1] & b[1]).any() for a, b in zip(masks, masks[1:]))
+
+
+def _room_centre(plan, category, left=True):
+    """World (x, y) of the middle of the room of ``category`` (the leftmost or the rightmost one)."""
+    rooms = [r for r in plan.room_ids if plan.categories[r] == category]
+    cols = {r: np.nonzero(plan.rooms == r)[1].mean() for r in rooms}
+    r = min(rooms, key=cols.get) if left else max(rooms, key=cols.get)
+    rows, cs = np.nonzero(plan.rooms == r)
+    return r, plan.pixel_to_world(rows.mean(), cs.mean())
+
+
+def test_ang_checks_say_which_rooms_fail_and_set_apart_rooms_the_recogniser_never_saw(bench, plan):
+    from types import SimpleNamespace as NS
+
+    rooms = {k: _room_centre(plan, *k) for k in [("corridor", True), ("office", True), ("laboratory", True), ("office", False), ("kitchen", True)]}
+    office_b = rooms[("office", False)][0]
+    # One place per room; the second office's frames were taken for a laboratory's.
+    labels = ["corridor", "office", "laboratory", "laboratory", "kitchen"]
+    vertices = [NS(x=xy[0], y=xy[1]) for _, xy in rooms.values()]
+    places = [NS(name=f"{lab}{k}", label=lab, vertices=(k,)) for k, lab in enumerate(labels)]
+    by_name = {p.name: p for p in places}
+    # And an edge between the first office and the kitchen, which have no door between them.
+    edges = {("corridor0", p.name): 0.2 for p in places[1:]} | {("office1", "kitchen4"): 0.2}
+    ang = NS(places=places, transitions=edges, place=by_name.__getitem__)
+    corridor = rooms[("corridor", True)][0]
+    tour = NS(rooms=np.array([corridor] + [r for r, _ in list(rooms.values())[1:] for r in (r, corridor)]))
+    b = NS(vertices=vertices)
+
+    res = bench.ang_checks(plan, b, ang, tour, trained_rooms=plan.room_ids)
+    assert res["failing"] == ["edges_between_non_adjacent_rooms", "places_with_a_wrong_label", "same_label_rooms_not_split"]
+    assert res["failing_rooms"]["edges_between_non_adjacent_rooms"] == [tuple(sorted((rooms[("office", True)][0], rooms[("kitchen", True)][0])))]
+    assert res["failing_rooms"]["places_with_a_wrong_label"] == [(office_b,)]
+    assert res["failing_rooms"]["same_label_rooms_not_split"] == [(office_b,)]
+    assert res["failing_in_trained_rooms"] == res["failing"]
+    # The recogniser never trained in that office: what fails there is set apart, the rest still counts.
+    unseen = bench.ang_checks(plan, b, ang, tour, trained_rooms=[r for r in plan.room_ids if r != office_b])
+    assert unseen["failing"] == res["failing"]
+    assert unseen["failing_in_trained_rooms"] == ["edges_between_non_adjacent_rooms"]
+    assert "failing_in_trained_rooms" not in bench.ang_checks(plan, b, ang, tour)
