@@ -90,7 +90,8 @@ class AugmentedNavigationGraph:
            (with ``frame_xy``): a room entered and left through one door that no
            place holds mostly gets its vertices back as a place
            (:func:`mapping.placedoors.keep_door_rooms`); ``door_room_vote``: the
-           places wholly inside such a room are one, of its deep frames' vote
+           places wholly inside such a room are one, of their own label, or of its
+           deep frames' vote when all look like the outside
            (:func:`mapping.placedoors.vote_door_rooms`).
            Eq. (4) still counts every transition: the door is an edge between
            the two places.

@@ -303,7 +303,7 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
                     rooms: tuple[np.ndarray, list[tuple[int, bool]]], frame_labels: Sequence[str], frame_xy: np.ndarray,
                     depth: float = 1.0) -> list[tuple[str, list[int]]]:
     """The ``door_room_vote`` rule: the places wholly inside a room entered and left through one door are one place,
-    of the label most of the room's frames away from the door voted.
+    of the room's own label.
 
     As the robot steps into a room, and as it turns to leave, its camera still sees the
     place behind the door: the frames within ``depth`` metres of the door line vote for
@@ -311,9 +311,12 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
     beside the room's own.  A room behind a door (:func:`door_rooms`: in through a door
     line and out through it, no other line crossed) has no other door line inside, so
     its places (those all of whose vertices belong to it, as in :func:`keep_door_rooms`)
-    are joined, and labelled by the vote of its frames farther than ``depth`` from the
-    door line (all its frames when none is).  Parts are (label, vertices ascending);
-    a joined place takes the position of its first part.
+    are joined.  The joined place keeps the label of most vertices among the room's places
+    that are not labelled like the place outside (the labels of the frames just before the
+    robot went in and just after it came out; ties go to the label more of the deep frames
+    voted); when every place in it is labelled like the outside, it takes the vote of the
+    room's frames farther than ``depth`` from the door line (all its frames when none is).
+    Parts are (label, vertices ascending); a joined place takes the position of its first part.
     """
     regions, keys = rooms
     assoc = np.asarray(associations, np.int64)
@@ -327,10 +330,25 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
         inside = [k for k, (_, p) in enumerate(out) if p and all(region_of[v] == r for v in p)]
         if not inside:
             continue
-        frames = np.flatnonzero(regions == r)
+        here = regions == r
+        frames = np.flatnonzero(here)
         deep = frames[_door_distances(fxy[frames], doors[line:line + 1])[:, 0] > depth]
-        names, counts = np.unique([frame_labels[k] for k in (deep if len(deep) else frames)], return_counts=True)
-        label = str(names[np.argmax(counts)])
+        votes: dict[str, int] = {}
+        for k in (deep if len(deep) else frames):
+            votes[str(frame_labels[k])] = votes.get(str(frame_labels[k]), 0) + 1
+        # The labels of the frames just before each way in and just after each way out: the place
+        # the robot came from and went to, whose look the entrance's frames share.
+        ins = np.flatnonzero(here & ~np.r_[False, here[:-1]])
+        outs = np.flatnonzero(here & ~np.r_[here[1:], False])
+        outside = {str(frame_labels[k - 1]) for k in ins if k > 0} | {str(frame_labels[k + 1]) for k in outs if k + 1 < len(here)}
+        own: dict[str, int] = {}
+        for k in inside:
+            if out[k][0] not in outside:
+                own[out[k][0]] = own.get(out[k][0], 0) + len(out[k][1])
+        if own:  # the place graph's own label for the room stands: the one of most vertices, ties by the vote
+            label = max(sorted(own), key=lambda lab: (own[lab], votes.get(lab, 0)))
+        else:  # every place in it looks like the place outside: the deep frames' vote names the room
+            label = max(sorted(votes), key=votes.__getitem__)
         if len(inside) == 1 and out[inside[0]][0] == label:
             continue
         joined = sorted(v for k in inside for v in out[k][1])

@@ -119,11 +119,13 @@ class PlaceGraphParams:
             place of its own, labelled by its frames' most frequent vote
             (:func:`mapping.placedoors.keep_door_rooms`).
         door_room_vote: the ``door_room_vote`` rule (same conditions): the places
-            lying wholly in such a room are joined into one, labelled by the most
-            frequent vote of the room's frames more than 1 m from its door line (the
-            entrance's frames see the corridor through the door; a small room's
-            entrance otherwise becomes a corridor place, or takes the room's place,
-            :func:`mapping.placedoors.vote_door_rooms`).
+            lying wholly in such a room are joined into one (the entrance's frames see
+            the corridor through the door; a small room's entrance otherwise becomes a
+            corridor place, or takes the room's place), labelled by its places' own
+            label of most vertices, leaving out places labelled like the outside (the
+            frames just before going in and after coming out); when every place in it
+            is labelled like the outside, by the most frequent vote of the room's frames
+            more than 1 m from its door line (:func:`mapping.placedoors.vote_door_rooms`).
         paper_only: run exactly paper 001's rules: every extra rule off
             (:data:`EXTRA_RULES`), T_ed the outlier fence of the MST edge
             lengths with no floor, the cut repeated on each part until no edge
@@ -248,7 +250,7 @@ line is not where the robot is (novelty, association, own-margin cover; nothing 
 lines); ``doorway_rejoin``: a place made in a doorway, just past the door line, joins the
 same-label place the robot came from (with ``door_split`` and door lines only); ``door_rooms``:
 a room entered and left through one door keeps a place of its own (same conditions);
-``door_room_vote``: that room's places are one, of its deep frames' vote (same conditions).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
+``door_room_vote``: that room's places are one, of their own label unless all look like the outside, then of its deep frames' vote (same conditions).  ``PlaceGraphParams(paper_only=True)`` turns them all off;
 ``dataclasses.replace(params, **EXTRA_RULES[name])`` turns one off, and
 ``dataclasses.replace(params, **DEFAULT_OFF[name])`` turns on one the default leaves off
 (the benchmark's ablation).  The default keeps ``temporal_links``, ``interposition_split``,

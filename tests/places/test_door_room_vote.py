@@ -1,4 +1,4 @@
-"""The ``door_room_vote`` rule: a room entered and left through one door is one place, of the label its frames away from the door vote."""
+"""The ``door_room_vote`` rule: a room entered and left through one door is one place, of its places' own label, or of the label its frames away from the door vote when every place in it looks like the outside."""
 
 from __future__ import annotations
 
@@ -12,6 +12,9 @@ from mapping.placetypes import EXTRA_RULES, PlaceGraphParams
 
 DOOR_A = ((0.5, 1.0), (1.5, 1.0))  # a small room above y = 1, its door at x 0.5-1.5
 CLASSES = ["corridor", "office"]
+# Nine frames along the corridor, into the room (frames 2 to 6) and back out, and the vertex each was associated with.
+TRIP_XY = np.array([[0.0, 0.5], [1.0, 0.5], [1.0, 1.3], [1.0, 2.2], [1.0, 2.8], [1.0, 2.2], [1.0, 1.3], [1.0, 0.5], [2.0, 0.5]])
+TRIP_VERTICES = [0, 1, 2, 3, 4, 3, 2, 1, 5]
 
 
 def _tour(into):
@@ -45,10 +48,9 @@ def test_a_small_room_whose_entrance_looks_like_the_corridor_is_one_place_of_its
 
 
 def test_the_places_of_a_room_behind_one_door_join_and_places_reaching_outside_it_stay():
-    doors = door_array([DOOR_A])
-    fxy = np.array([[0.0, 0.5], [1.0, 0.5], [1.0, 1.3], [1.0, 2.2], [1.0, 2.8], [1.0, 2.2], [1.0, 1.3], [1.0, 0.5], [2.0, 0.5]])
+    doors, fxy = door_array([DOOR_A]), TRIP_XY
     labels = ["corridor", "corridor", "corridor", "office", "office", "office", "corridor", "corridor", "corridor"]
-    assoc = [0, 1, 2, 3, 4, 3, 2, 1, 5]
+    assoc = TRIP_VERTICES
     rooms = door_rooms(fxy, doors)
     parts = [("corridor", [0, 1, 5]), ("corridor", [2]), ("office", [3, 4])]
     assert vote_door_rooms(parts, doors, assoc, rooms, labels, fxy) == [("corridor", [0, 1, 5]), ("office", [2, 3, 4])]
@@ -69,3 +71,20 @@ def test_a_saved_graph_keeps_the_rule_off(tmp_path):
     b.add((0.0, 0.0, 0.0), np.array([1.0, 0.0]), np.array([1.0, -1.0]))
     again = PlaceGraphBuilder.load(b.save(tmp_path / "g.npz"))
     assert again.params.door_room_vote is False and again.params.door_rooms
+
+
+def test_the_room_keeps_its_places_own_label_and_the_deep_vote_names_it_only_when_every_place_looks_like_outside():
+    doors, fxy = door_array([DOOR_A]), TRIP_XY
+    # The frames deep in the room (frames 3 to 5, over 1 m from the door) were mostly taken for a kitchen's.
+    labels = ["corridor", "corridor", "office", "kitchen", "kitchen", "office", "corridor", "corridor", "corridor"]
+    assoc = TRIP_VERTICES
+    rooms = door_rooms(fxy, doors)
+    corridor = ("corridor", [0, 1, 5])
+    # The place graph made an office place there: it stays an office, the deep frames' vote does not rename it.
+    assert vote_door_rooms([corridor, ("office", [2, 3, 4])], doors, assoc, rooms, labels, fxy) == [corridor, ("office", [2, 3, 4])]
+    # An entrance place labelled like the corridor outside joins the room's own place, of the room's label.
+    assert vote_door_rooms([corridor, ("corridor", [2]), ("office", [3, 4])], doors, assoc, rooms, labels, fxy) == [corridor, ("office", [2, 3, 4])]
+    # Two labels of its own: the one of more vertices.
+    assert vote_door_rooms([corridor, ("office", [2]), ("laboratory", [3, 4])], doors, assoc, rooms, labels, fxy) == [corridor, ("laboratory", [2, 3, 4])]
+    # Every place in the room labelled like the outside: the deep frames' vote names it.
+    assert vote_door_rooms([corridor, ("corridor", [2, 3, 4])], doors, assoc, rooms, labels, fxy) == [corridor, ("kitchen", [2, 3, 4])]
