@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from selenium.common.exceptions import StaleElementReferenceException
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
@@ -28,7 +29,8 @@ def _image_loaded(d, element_id: str) -> bool:
 
 
 def _wait(d, fn, timeout=20):
-    return WebDriverWait(d, timeout).until(lambda _: fn())
+    # The page redraws live: an element found a moment ago may be replaced before it is read.
+    return WebDriverWait(d, timeout, ignored_exceptions=(StaleElementReferenceException,)).until(lambda _: fn())
 
 
 def test_page_draws_map_rooms_cells_objects_and_graph(page, tmp_path):
@@ -154,7 +156,7 @@ def test_object_moved_elsewhere_is_redrawn_live(page, live):
             kb.assert_(term("object", name, term("pose", 2.0, 1.0, 0.0), old["Props"]))
     sel = f'#objects g.object[data-name="{name}"]'
     _wait(page, lambda: page.find_element(By.CSS_SELECTOR, sel).get_attribute("data-x") == "2")
-    assert "changed" in page.find_element(By.CSS_SELECTOR, sel).get_attribute("class")
+    assert _wait(page, lambda: "changed" in page.find_element(By.CSS_SELECTOR, sel).get_attribute("class"), timeout=5)
 
 
 def test_post_without_token_from_the_page_is_refused(page, live):
