@@ -356,11 +356,12 @@ def ang_checks(plan, b, ang, tour, trained_rooms=None) -> dict:
     """
     adjacent = room_adjacency(plan)
     visited = sorted(set(int(r) for r in tour.rooms))
-    room_of, purity = {}, {}
+    room_of, purity, held = {}, {}, {}
     for p in ang.places:
         rooms = [plan.room_at(b.vertices[v].x, b.vertices[v].y) for v in p.vertices]
         vals, counts = np.unique(rooms, return_counts=True)
         room_of[p.name] = int(vals[np.argmax(counts)])
+        held[p.name] = tuple(int(r) for r in vals)  # every room the place's vertices lie in, ascending
         # A vertex made in a doorway may fall just past the door line: it counts for its place's
         # main room when that room is within DOORWAY metres of it.
         purity[p.name] = float(np.mean([room_of[p.name] in rooms_near(plan, b.vertices[v].x, b.vertices[v].y) for v in p.vertices]))
@@ -372,11 +373,8 @@ def ang_checks(plan, b, ang, tour, trained_rooms=None) -> dict:
     wrong_label = [n for n in room_of if ang.place(n).label != plan.categories[room_of[n]]]
     same = [r for r in visited if sum(plan.categories[q] == plan.categories[r] for q in visited) > 1]
     own = {r: [n for n in per_room[r] if ang.place(n).label == plan.categories[r]] for r in same}
-    def held(n):
-        return tuple(sorted({int(plan.room_at(b.vertices[v].x, b.vertices[v].y)) for v in ang.place(n).vertices}))
-
     split_bad = [r for r in same if not own[r] or any(n in spans for n in own[r])]
-    what = dict(zip(CHECKS, ([tuple(sorted(e)) for e in bad], [tuple(sorted(e)) for e in crossed - linked], [held(n) for n in spans],
+    what = dict(zip(CHECKS, ([tuple(sorted(e)) for e in bad], [tuple(sorted(e)) for e in crossed - linked], [held[n] for n in spans],
                              [(r,) for r in visited if not per_room[r]], [(r,) for r in visited if len(per_room[r]) > 1],
                              [(room_of[n],) for n in wrong_label], [(r,) for r in split_bad])))
     failing = [k for k in CHECKS if what[k]]
@@ -602,6 +600,7 @@ def markdown(out: dict) -> str:
         f"| route query on the ANG | {out['route_ms']} ms | place-level Dijkstra alone {out['route_dijkstra_only_ms']} ms |",
         f"| localisation, right room | summed L2 (paper) {out['localisation_accuracy_sum']:.1f} % | mean L2 {out['localisation_accuracy_mean']:.1f} % |",
     ]
+    runs = a["default/development"]["runs"] + a["default/held_out"]["runs"]
     dev = out["development_plans"]
     checks = ["", "Failing ANG checks, summed over plans and seeds (development plans: "
               f"{', '.join(dev)}; held out: the other {out['plans'] - len(dev)}, {', '.join(out['held_out_plans'])}):", "",
@@ -613,7 +612,7 @@ def markdown(out: dict) -> str:
         checks.append(f"| {key} | {d['failing']} of {d['runs'] * len(CHECKS)} | {h['failing']} of {h['runs'] * len(CHECKS)} | " + " | ".join(map(str, per)) + " |")
     worse = out["default_worse_than_paper_checks"]
     checks += ["", f"Runs: {out['plans']} plans x seeds {out['seeds']}. The default fails more runs than paper-only on "
-               f"{len(out['default_worse_than_paper_runs'])} of {a['default/development']['runs'] + a['default/held_out']['runs']} runs"
+               f"{len(out['default_worse_than_paper_runs'])} of {runs} runs"
                + (f" ({', '.join(out['default_worse_than_paper_runs'])})" if out["default_worse_than_paper_runs"] else "")
                + f"; checks the default fails more often than paper-only: {', '.join(worse) if worse else 'none'}. "
                "At least as good as paper-only on every run and every check (summed): on the development plans "
@@ -622,7 +621,6 @@ def markdown(out: dict) -> str:
                f"The C, gamma chosen per fold: {out['cv_chosen_C_gamma']}. With several same-label places the summed-L2 rule "
                f"picked the place with the fewest vertices {out['localisation_sum_picks_smallest']:.0f} % of the time "
                f"({out['localisation_frames_several_candidates']} of {out['localisation_frames']} frames)."]
-    runs = a["default/development"]["runs"] + a["default/held_out"]["runs"]
     worse_seen = out["default_worse_than_paper_checks_in_trained_rooms"]
     checks += ["", f"Rooms the recogniser was never trained in: {out['runs_entering_untrained_rooms']} of {runs} test tours enter a room "
                f"that the plan's training tour (seed 1, at most {TOUR['max_rooms']} rooms) never entered; there the recogniser can only "

@@ -18,6 +18,7 @@ these helpers so that
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import Sequence
 
 import numpy as np
@@ -333,20 +334,18 @@ def vote_door_rooms(parts: list[tuple[str, list[int]]], doors: np.ndarray, assoc
         here = regions == r
         frames = np.flatnonzero(here)
         deep = frames[_door_distances(fxy[frames], doors[line:line + 1])[:, 0] > depth]
-        votes: dict[str, int] = {}
-        for k in (deep if len(deep) else frames):
-            votes[str(frame_labels[k])] = votes.get(str(frame_labels[k]), 0) + 1
+        votes = Counter(str(frame_labels[k]) for k in (deep if len(deep) else frames))
         # The labels of the frames just before each way in and just after each way out: the place
         # the robot came from and went to, whose look the entrance's frames share.
         ins = np.flatnonzero(here & ~np.r_[False, here[:-1]])
         outs = np.flatnonzero(here & ~np.r_[here[1:], False])
         outside = {str(frame_labels[k - 1]) for k in ins if k > 0} | {str(frame_labels[k + 1]) for k in outs if k + 1 < len(here)}
-        own: dict[str, int] = {}
+        own: Counter[str] = Counter()
         for k in inside:
             if out[k][0] not in outside:
-                own[out[k][0]] = own.get(out[k][0], 0) + len(out[k][1])
+                own[out[k][0]] += len(out[k][1])
         if own:  # the place graph's own label for the room stands: the one of most vertices, ties by the vote
-            label = max(sorted(own), key=lambda lab: (own[lab], votes.get(lab, 0)))
+            label = max(sorted(own), key=lambda lab: (own[lab], votes[lab]))
         else:  # every place in it looks like the place outside: the deep frames' vote names the room
             label = max(sorted(votes), key=votes.__getitem__)
         if len(inside) == 1 and out[inside[0]][0] == label:
